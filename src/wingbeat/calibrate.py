@@ -1,0 +1,84 @@
+"""Identify the wing's passive pitch damping (and inertia) from the paper's Section 4 numbers.
+
+Table 1's J_psi = 1.5e-4 "N.m.s^2" cannot be what the authors simulated (the wing would barely
+pitch; docs/reproduction.md).  Treating the passive pitch parameters as unknown, this fits them
+by least squares (scipy ``least_squares``, forward-mode JAX Jacobians) so that the periodic steady
+state reproduces the printed results at k* = 1.4e-3 N m/rad: mean lift 0.7252 (psi_0 = 0), 0.6366
+and thrust +0.3098 (psi_0 = -15 deg), and dL/dk_rot = 0 (k* is the lift optimum).  Forces are per
+wing in body weights.  The fit prefers ever lighter wings (the quasi-static limit), so J_psi is
+normally held at a physical value and only b_psi is fitted.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from scipy.optimize import least_squares
+
+from .params import Params
+from .wing import periodic_state, stable_steps, wing_model
+
+K_STAR = 1.4e-3
+TARGETS = {"lift_0": 0.7252, "lift_15": 0.6366, "thrust_15": 0.3098}
+# Search box.  Fixed-step RK4 must be stable in all of it, so one static step count serves the
+# whole fit: the box's stiffest corner (lightest, most damped wing) sets it.
+J_BOUNDS = (1e-10, 1e-6)
+B_BOUNDS = (1e-8, 1.2e-5)
+
+
+class Calibration(NamedTuple):
+    J_psi: float
+    b_psi: float
+    residuals: np.ndarray  # relative misfits of the four conditions
+    cost: float
+
+
+def _conditions(params: Params, J_min: float):
+    base = wing_model(params)
+    weight = params.weight
+    steps = stable_steps(base._replace(J=J_min, b=B_BOUNDS[1]), K_STAR, params.numerics.steps_per_cycle)
+    tol, cycles = params.numerics.periodic_tol, params.numerics.max_cycles
+    psi15 = math.radians(-15.0)
+
+    def state(model, k, psi_0):
+        return periodic_state(model, k, psi_0, steps, cycles, tol)
+
+    def residuals(log_jb):
+        model = base._replace(J=jnp.exp(log_jb[0]), b=jnp.exp(log_jb[1]))
+        at0 = state(model, K_STAR, 0.0)
+        at15 = state(model, K_STAR, psi15)
+        slope = jax.jacfwd(lambda k: state(model, k, 0.0).mean_lift)(K_STAR)
+        return jnp.stack([
+            at0.mean_lift / weight / TARGETS["lift_0"] - 1,
+            at15.mean_lift / weight / TARGETS["lift_15"] - 1,
+            at15.mean_thrust / weight / TARGETS["thrust_15"] - 1,
+            slope * K_STAR / at0.mean_lift,  # relative lift change per relative k change: 0 at the optimum
+        ])
+
+    return jax.jit(residuals), jax.jit(jax.jacfwd(residuals))
+
+
+def calibrate_section4(params: Params, fit_J: bool = False, b0: float = 5e-6) -> Calibration:
+    """Least-squares b_psi (and J_psi if ``fit_J``) for the Section 4 numbers, the rest as given."""
+    J0 = params.wing.J_psi
+    if not fit_J and not J_BOUNDS[0] <= J0 <= J_BOUNDS[1]:
+        raise ValueError(f"wing.J_psi = {J0:g} is outside the calibration range {J_BOUNDS}")
+    fun, jac = _conditions(params, J_BOUNDS[0] if fit_J else J0)
+    free = slice(0, 2) if fit_J else slice(1, 2)
+    x0 = np.log([min(max(J0, J_BOUNDS[0]), J_BOUNDS[1]), b0])
+    lo, hi = np.log([J_BOUNDS[0], B_BOUNDS[0]]), np.log([J_BOUNDS[1], B_BOUNDS[1]])
+
+    def full(x):
+        y = x0.copy()
+        y[free] = x
+        return y
+
+    sol = least_squares(lambda x: np.asarray(fun(full(x))), x0[free],
+                        jac=lambda x: np.asarray(jac(full(x)))[:, free],
+                        bounds=(lo[free], hi[free]), xtol=1e-10, ftol=1e-12)
+    J, b = np.exp(full(sol.x))
+    return Calibration(float(J), float(b), np.asarray(sol.fun), float(sol.cost))

@@ -1,0 +1,182 @@
+"""The ``wingbeat`` command line (typer).  Bad input: one line on stderr, exit status 2."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+from typing import Annotated, Optional
+
+import typer
+from typer.exceptions import TyperException
+
+from .errors import DivergenceError, InputError
+
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+                  help="Flapping-wing MAV simulator with tunable-impedance wing joints (Mahjoubi & Byl 2012).")
+plot_app = typer.Typer(no_args_is_help=True, help="Draw figures from result files.")
+app.add_typer(plot_app, name="plot")
+
+PresetOpt = Annotated[str, typer.Option("--preset", help="parameter preset (see `wingbeat params --list`)")]
+ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="TOML file of parameter overrides")]
+SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="NAME=VALUE override, e.g. wing.J_psi=1e-9")]
+
+
+def _params(preset: str, config: Optional[Path], sets: Optional[list[str]]):
+    from .params import load_params
+
+    return load_params(preset, config, sets or [])
+
+
+@app.command()
+def params(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+           list_presets: Annotated[bool, typer.Option("--list", help="list the presets")] = False) -> None:
+    """Every parameter with its dotted name, value and unit."""
+    from .params import parameter_table, preset_names
+
+    if list_presets:
+        typer.echo("\n".join(preset_names()))
+        return
+    rows = parameter_table(_params(preset, config, set_))
+    width = max(len(r[0]) for r in rows)
+    for name, value, unit, desc in rows:
+        typer.echo(f"{name:<{width}}  {value!s:<22} {unit:<8} {desc}")
+
+
+@app.command()
+def forces(
+    k_rot: Annotated[float, typer.Option("--k-rot", help="joint stiffness [N m/rad]")],
+    psi0: Annotated[float, typer.Option("--psi0", help="joint set point [deg]")],
+    preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+) -> None:
+    """Periodic-steady-state cycle averages of one wing's lift and thrust."""
+    from .forcemap import point_forces
+
+    out = point_forces(_params(preset, config, set_), k_rot, psi0)
+    if as_json:
+        typer.echo(json.dumps(out))
+        return
+    typer.echo(f"k_rot = {k_rot:g} N m/rad, psi_0 = {psi0:g} deg ({out['cycles']} cycles to periodic, "
+               f"residual {out['periodicity_residual_rad']:.1e} rad)")
+    typer.echo(f"mean lift   {out['mean_lift_N']:+.6e} N = {out['mean_lift_per_weight']:+.4f} body weights per wing")
+    typer.echo(f"mean thrust {out['mean_thrust_N']:+.6e} N = {out['mean_thrust_per_weight']:+.4f} body weights per wing")
+    typer.echo(f"pitch psi in [{out['psi_min_deg']:.2f}, {out['psi_max_deg']:.2f}] deg")
+
+
+@app.command()
+def forcemap(
+    k_rot: Annotated[str, typer.Option("--k-rot", help="START:STOP:N stiffness values [N m/rad]")],
+    psi0: Annotated[str, typer.Option("--psi0", help="START:STOP:N set points [deg]")],
+    out: Annotated[Path, typer.Option("--out", help="netCDF file to write")],
+    log_k: Annotated[bool, typer.Option("--log-k", help="space k_rot geometrically")] = False,
+    preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+) -> None:
+    """Cycle-averaged lift and thrust over a (k_rot, psi_0) grid, written as netCDF (Figs 9-10)."""
+    import numpy as np
+
+    from .forcemap import force_map, parse_range
+    from .results import write_netcdf
+
+    ks = parse_range(k_rot, "--k-rot")
+    if log_k:
+        if ks[0] <= 0:
+            raise InputError("--k-rot: START must be > 0 with --log-k")
+        ks = np.geomspace(ks[0], ks[-1], len(ks))
+    ds = force_map(_params(preset, config, set_), ks, parse_range(psi0, "--psi0"))
+    _writable(out)
+    write_netcdf(ds, out)
+    typer.echo(f"wrote {out} ({ds.sizes['k_rot']} x {ds.sizes['psi0']} points)")
+
+
+@plot_app.command("forcemap")
+def plot_forcemap(
+    file: Annotated[Path, typer.Argument(help="netCDF file written by `wingbeat forcemap`")],
+    out: Annotated[Optional[Path], typer.Option("--out", help="folder for the PNGs (default: beside FILE)")] = None,
+) -> None:
+    """Draw Figs 9 (maps) and 10 (cross-sections) from a force-map file."""
+    import xarray as xr
+
+    from .plots import forcemap_figures
+
+    if not file.is_file():
+        raise InputError(f"FILE: no such file {str(file)!r}")
+    try:
+        ds = xr.load_dataset(file)
+    except Exception as exc:  # any unreadable file is the user's input problem
+        raise InputError(f"FILE: cannot read {str(file)!r} as netCDF ({type(exc).__name__})") from None
+    missing = {"mean_lift_per_weight", "mean_thrust_per_weight"} - set(ds.data_vars)
+    if missing or set(ds.dims) != {"k_rot", "psi0"}:
+        raise InputError(f"FILE: {str(file)!r} is not a wingbeat force map (needs dims k_rot, psi0)")
+    for path in forcemap_figures(ds, out or file.parent):
+        typer.echo(f"wrote {path}")
+
+
+@app.command()
+def calibrate(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+              fit_j: Annotated[bool, typer.Option("--fit-J", help="fit J_psi too (it drifts to the quasi-static limit)")] = False) -> None:
+    """Fit b_psi (and J_psi) to the paper's Section 4 numbers, other parameters as given."""
+    from .calibrate import calibrate_section4
+
+    p = _params(preset, config, set_)
+    try:
+        cal = calibrate_section4(p, fit_J=fit_j)
+    except ValueError as exc:
+        raise InputError(str(exc)) from None
+    typer.echo(f"wing.J_psi = {cal.J_psi:.4g}  # kg m^2")
+    typer.echo(f"wing.b_psi = {cal.b_psi:.4g}  # N m s")
+    typer.echo("relative misfits (lift 0, lift -15, thrust -15, dL/dk): "
+               + ", ".join(f"{r:+.3%}" for r in cal.residuals))
+
+
+@app.command()
+def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")] = Path("results")) -> None:
+    """The paper reproduction: figures, force map and report.md under OUT."""
+    from .reproduce import run
+
+    _writable(out / "report.md")
+    run(out, log=lambda msg: typer.echo(msg, err=True))
+
+
+def _writable(path: Path) -> None:
+    folder = path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise InputError(f"--out: cannot create folder {str(folder)!r} ({exc.strerror})") from None
+    if not folder.is_dir() or not _can_write(folder):
+        raise InputError(f"--out: folder {str(folder)!r} is not writable")
+
+
+def _can_write(folder: Path) -> bool:
+    import os
+
+    return os.access(folder, os.W_OK)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point: run the app, turning input errors into one line and exit status 2."""
+    command = typer.main.get_command(app)
+    try:
+        command.main(args=argv, prog_name="wingbeat", standalone_mode=False)
+    except typer.Exit as exc:
+        return exc.exit_code
+    except typer.Abort:
+        typer.echo("aborted", err=True)
+        return 130
+    except TyperException as exc:  # usage errors: unknown option, a value that is not a number, ...
+        message = " ".join((exc.format_message() if hasattr(exc, "format_message") else str(exc)).split())
+        if message:  # empty after the help text that a bare `wingbeat` prints
+            typer.echo(f"wingbeat: error: {message}", err=True)
+        return 2
+    except InputError as exc:
+        typer.echo(f"wingbeat: error: {exc}", err=True)
+        return 2
+    except DivergenceError as exc:
+        typer.echo(f"wingbeat: diverged: {exc}", err=True)
+        return 3
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,151 @@
+"""Cycle-averaged lift and thrust of one wing over joint settings (Section 4.2, Figs 6-10).
+
+Forces are reported per wing in units of the body weight m_body g, as the paper plots them.
+"""
+
+from __future__ import annotations
+
+import math
+
+import jax.numpy as jnp
+import numpy as np
+import xarray as xr
+from tqdm.auto import tqdm
+
+from . import __version__
+from .errors import InputError
+from .params import Params, check_joint_setting
+from .wing import cycle_history_jit, periodic_state_batch_jit, periodic_state_jit, stable_steps, wing_model
+
+
+def _numerics(params: Params, model, k_max: float) -> dict:
+    n = params.numerics
+    return {"steps": stable_steps(model, k_max, n.steps_per_cycle), "max_cycles": n.max_cycles,
+            "tol": n.periodic_tol}
+
+
+def _check_finite(value, what: str) -> None:
+    if not np.all(np.isfinite(np.asarray(value))):
+        raise InputError(f"{what}: the wing-pitch simulation diverged (non-finite state); "
+                         "check wing.J_psi, wing.b_psi and the joint setting")
+
+
+def point_forces(params: Params, k_rot: float, psi0_deg: float) -> dict:
+    """Periodic-steady-state cycle averages for one joint setting, as plain numbers."""
+    check_joint_setting(k_rot, psi0_deg)
+    model = wing_model(params)
+    num = _numerics(params, model, k_rot)
+    st = periodic_state_jit(model, k_rot, math.radians(psi0_deg), **num)
+    _check_finite(st.state, f"k_rot={k_rot}, psi0={psi0_deg} deg")
+    w = params.weight
+    return {
+        "k_rot_N_m_per_rad": k_rot,
+        "psi0_deg": psi0_deg,
+        "mean_lift_N": float(st.mean_lift),
+        "mean_thrust_N": float(st.mean_thrust),
+        "mean_lift_per_weight": float(st.mean_lift) / w,
+        "mean_thrust_per_weight": float(st.mean_thrust) / w,
+        "psi_min_deg": math.degrees(float(st.psi_min)),
+        "psi_max_deg": math.degrees(float(st.psi_max)),
+        "cycles": int(st.cycles),
+        "steps_per_cycle": num["steps"],
+        "periodicity_residual_rad": float(st.residual),
+        "periodic": bool(st.residual <= params.numerics.periodic_tol),
+    }
+
+
+def force_map(params: Params, k_rot, psi0_deg, chunk_rows: int = 8, progress: bool = True) -> xr.Dataset:
+    """Cycle-averaged lift and thrust on the grid k_rot x psi0_deg (1-D arrays), batched with vmap.
+
+    The grid is computed ``chunk_rows`` stiffness values at a time (one compiled shape, the last
+    chunk padded) so that a progress bar can follow it.
+    """
+    k_rot = np.asarray(k_rot, dtype=float)
+    psi0_deg = np.asarray(psi0_deg, dtype=float)
+    for k in k_rot:
+        check_joint_setting(float(k), 0.0)
+    for p in psi0_deg:
+        check_joint_setting(1.0, float(p))
+    model = wing_model(params)
+    psi0 = jnp.radians(jnp.asarray(psi0_deg))
+    num = _numerics(params, model, float(k_rot.max()))
+    n_chunks = math.ceil(len(k_rot) / chunk_rows)
+    padded = np.resize(k_rot, n_chunks * chunk_rows)  # repeats values; the surplus is dropped below
+    fields = {name: [] for name in ("mean_lift", "mean_thrust", "psi_min", "psi_max", "residual", "cycles")}
+    for i in tqdm(range(n_chunks), desc="force map", unit="chunk", disable=not progress):
+        ks = jnp.asarray(padded[i * chunk_rows:(i + 1) * chunk_rows])[:, None]
+        st = periodic_state_batch_jit(model, ks, psi0[None, :], **num)
+        for name in fields:
+            fields[name].append(np.asarray(getattr(st, name)))
+    data = {name: np.concatenate(v)[: len(k_rot)] for name, v in fields.items()}
+    w = params.weight
+    dims = ("k_rot", "psi0")
+    ds = xr.Dataset(
+        {
+            "mean_lift_per_weight": (dims, data["mean_lift"] / w,
+                                     {"long_name": "cycle-mean lift per wing", "units": "body weights (m_body g)"}),
+            "mean_thrust_per_weight": (dims, data["mean_thrust"] / w,
+                                       {"long_name": "cycle-mean thrust per wing (+ along increasing stroke angle)",
+                                        "units": "body weights (m_body g)"}),
+            "psi_min": (dims, np.degrees(data["psi_min"]), {"units": "deg"}),
+            "psi_max": (dims, np.degrees(data["psi_max"]), {"units": "deg"}),
+            "periodicity_residual": (dims, data["residual"], {"units": "rad"}),
+            "cycles": (dims, data["cycles"].astype(np.int32), {"long_name": "stroke cycles run"}),
+        },
+        coords={
+            "k_rot": ("k_rot", k_rot, {"long_name": "joint stiffness", "units": "N m/rad"}),
+            "psi0": ("psi0", psi0_deg, {"long_name": "joint set point", "units": "deg"}),
+        },
+        attrs={
+            "title": "wingbeat force map (Mahjoubi & Byl 2012, Figs 9-10)",
+            "wingbeat_version": __version__,
+            "parameters": params.model_dump_json(),
+            "body_weight_N": w,
+            "periodic_tol_rad": params.numerics.periodic_tol,
+            "steps_per_cycle": num["steps"],
+        },
+    )
+    if not np.all(np.isfinite(data["mean_lift"])):
+        bad = int(np.sum(~np.isfinite(data["mean_lift"])))
+        ds.attrs["diverged_points"] = bad
+    return ds
+
+
+def stroke_history(params: Params, k_rot: float, psi0_deg: float) -> xr.Dataset:
+    """One periodic stroke cycle: stroke and pitch angles, normal/tangential and lift/thrust (Figs 6-8)."""
+    check_joint_setting(k_rot, psi0_deg)
+    model = wing_model(params)
+    num = _numerics(params, model, k_rot)
+    st = periodic_state_jit(model, k_rot, math.radians(psi0_deg), **num)
+    _check_finite(st.state, f"k_rot={k_rot}, psi0={psi0_deg} deg")
+    t, phi, psi, psi_dot, f = cycle_history_jit(model, k_rot, math.radians(psi0_deg), st.state, steps=num["steps"])
+    w = params.weight
+    per_w = {"units": "body weights (m_body g)"}
+    return xr.Dataset(
+        {
+            "phi": ("t", np.degrees(np.asarray(phi)), {"units": "deg", "long_name": "stroke angle"}),
+            "psi": ("t", np.degrees(np.asarray(psi)), {"units": "deg", "long_name": "pitch angle"}),
+            "psi_dot": ("t", np.asarray(psi_dot), {"units": "rad/s"}),
+            "F_N": ("t", np.asarray(f.normal) / w, per_w),
+            "F_Tn": ("t", np.asarray(f.tangential) / w, per_w),
+            "F_L": ("t", np.asarray(f.lift) / w, per_w),
+            "F_T": ("t", np.asarray(f.thrust) / w, per_w),
+        },
+        coords={"t": ("t", np.asarray(t), {"units": "s", "long_name": "time in the periodic cycle"})},
+        attrs={"k_rot": k_rot, "psi0_deg": psi0_deg},
+    )
+
+
+def parse_range(text: str, name: str) -> np.ndarray:
+    """``START:STOP:N`` -> N evenly spaced values (inclusive), checked."""
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise InputError(f"{name}: expected START:STOP:N, got {text!r}")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+        n = int(parts[2])
+    except ValueError:
+        raise InputError(f"{name}: START and STOP must be numbers and N a whole number, got {text!r}") from None
+    if n < 1 or (n == 1 and start != stop):
+        raise InputError(f"{name}: N must be >= 2 (or 1 with START = STOP), got {n}")
+    return np.linspace(start, stop, n)

@@ -1,0 +1,261 @@
+"""Validated parameters: defaults, presets, TOML files and ``--set name=value`` overrides.
+
+Every physical parameter lives at a dotted name (``wing.J_psi``) with a unit.  The defaults are
+the paper's tables exactly as printed (preset ``mahjoubi2012-printed``); other presets are small
+TOML files of overrides in ``wingbeat/presets``.  All values are SI unless the name says otherwise
+(``_deg``, ``_hz``).
+"""
+
+from __future__ import annotations
+
+import math
+import tomllib
+from importlib import resources
+from pathlib import Path
+from typing import Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+
+from .errors import InputError
+
+DEFAULT_PRESET = "mahjoubi2012"
+
+
+def _unit(unit: str, description: str, **kw: Any) -> Any:
+    return Field(description=description, json_schema_extra={"unit": unit}, **kw)
+
+
+class Section(BaseModel):
+    model_config = ConfigDict(extra="forbid", frozen=True, validate_default=True)
+
+
+class Environment(Section):
+    rho: float = _unit("kg/m^3", "air density (Table 1)", default=1.28, gt=0)
+    g: float = _unit("m/s^2", "standard gravity (Table 1)", default=9.81, gt=0)
+
+
+class Stroke(Section):
+    phi_0_deg: float = _unit("deg", "stroke amplitude phi_0 (Eq 22)", default=60.0, gt=0, le=90)
+    frequency_hz: float = _unit("Hz", "flapping frequency, omega / 2 pi (Eq 22)", default=25.0, gt=0)
+
+
+class Aero(Section):
+    C_N_max: float = _unit("1", "delayed-stall normal coefficient amplitude (Eq 18)", default=3.4, gt=0)
+    C_T_max: float = _unit("1", "tangential coefficient amplitude (Eq 19)", default=0.4, ge=0)
+    C_T_cutoff_deg: float = _unit(
+        "deg", "angle of attack above which C_T = 0 (Eq 19)", default=45.0, gt=0, le=90
+    )
+    C_rot: float = _unit("1", "rotational circulation coefficient (Eq 20)", default=math.pi, ge=0)
+
+
+class PlanformTable(Section):
+    """A chord distribution as a table: r and c both divided by the span R_W."""
+
+    r: list[float] = Field(description="radial stations r / R_W, increasing, within [0, 1]")
+    c: list[float] = Field(description="chord at each station, c / R_W, >= 0")
+
+    @model_validator(mode="after")
+    def _check(self) -> PlanformTable:
+        if len(self.r) != len(self.c) or len(self.r) < 2:
+            raise ValueError("r and c need the same length, at least 2 points")
+        if any(b <= a for a, b in zip(self.r, self.r[1:])) or self.r[0] < 0 or self.r[-1] > 1:
+            raise ValueError("r must increase strictly within [0, 1]")
+        if any(c < 0 for c in self.c):
+            raise ValueError("chords must be >= 0")
+        return self
+
+
+class Wing(Section):
+    R_W: float = _unit("m", "wing span (Table 1)", default=8e-2, gt=0)
+    J_psi: float = _unit("kg m^2", "pitch moment of inertia of one wing (Table 1)", default=1.5e-4, gt=0)
+    b_psi: float = _unit("N m s", "passive pitch damping of one wing (Table 1)", default=1e-8, ge=0)
+    cop_chord_fraction: float = _unit(
+        "1", "chordwise centre of pressure of each blade element, from the pitch axis",
+        default=0.25, gt=0, le=1,
+    )
+    planform: Literal["mahjoubi2012", "rectangle"] | PlanformTable = Field(
+        default="mahjoubi2012",
+        description="chord distribution: a built-in name or a table {r = [...], c = [...]}",
+    )
+    rectangle_chord_ratio: float = _unit(
+        "1", "chord / span of the 'rectangle' planform", default=0.27, gt=0, le=2
+    )
+
+
+class Joint(Section):
+    """Muscle pair on a pulley (Fig 4, Eqs 1-15).  The paper gives no values; these are illustrative."""
+
+    pulley_radius: float = _unit("m", "pulley radius R of the joint (Fig 4)", default=1e-3, gt=0)
+    A: float = _unit("N/m^2", "quadratic spring coefficient A (Eq 13)", default=1e6, ge=0)
+    B: float = _unit("N/m", "linear spring coefficient B (Eq 13)", default=200.0, ge=0)
+    C: float = _unit("N", "spring pre-load C (Eq 13)", default=0.0)
+
+
+class Body(Section):
+    m_body: float = _unit("kg", "vehicle mass (Table 1)", default=4e-3, gt=0)
+
+
+class Numerics(Section):
+    steps_per_cycle: int = _unit("1", "fixed RK4 steps per stroke cycle", default=64, ge=16, le=100000)
+    max_cycles: int = _unit("1", "most stroke cycles run to reach the periodic state", default=60, ge=2, le=10000)
+    periodic_tol: float = _unit(
+        "rad", "periodic state reached when one cycle changes psi and psi'/omega by less", default=1e-8, gt=0
+    )
+
+
+class Params(Section):
+    environment: Environment = Environment()
+    stroke: Stroke = Stroke()
+    aero: Aero = Aero()
+    wing: Wing = Wing()
+    joint: Joint = Joint()
+    body: Body = Body()
+    numerics: Numerics = Numerics()
+
+    @property
+    def weight(self) -> float:
+        """Body weight m_body g in newtons: the unit of the paper's force plots."""
+        return self.body.m_body * self.environment.g
+
+
+# --------------------------------------------------------------------------- names and units
+
+
+def _sections() -> dict[str, type[Section]]:
+    return {name: f.annotation for name, f in Params.model_fields.items()}  # type: ignore[misc]
+
+
+def parameter_table(params: Params) -> list[tuple[str, Any, str, str]]:
+    """(dotted name, value, unit, description) for every parameter."""
+    rows = []
+    for sec_name, sec_cls in _sections().items():
+        section = getattr(params, sec_name)
+        for name, field in sec_cls.model_fields.items():
+            extra = field.json_schema_extra or {}
+            value = getattr(section, name)
+            if isinstance(value, BaseModel):
+                value = "table"
+            rows.append((f"{sec_name}.{name}", value, extra.get("unit", ""), field.description or ""))
+    return rows
+
+
+def _parse_value(dotted: str, text: str) -> Any:
+    sec_name, name = dotted.split(".", 1)
+    field = _sections()[sec_name].model_fields[name]
+    if field.annotation in (float, int):
+        try:
+            value = float(text)
+        except ValueError:
+            raise InputError(f"{dotted}: expected a number, got {text!r}") from None
+        if field.annotation is int:
+            if not value.is_integer():
+                raise InputError(f"{dotted}: expected a whole number, got {text!r}")
+            return int(value)
+        return value
+    return text
+
+
+def _check_known(overrides: dict[str, Any], origin: str) -> None:
+    sections = _sections()
+    for sec_name, values in overrides.items():
+        if sec_name not in sections:
+            raise InputError(f"{origin}: unknown section {sec_name!r} (known: {', '.join(sections)})")
+        if not isinstance(values, dict):
+            raise InputError(f"{origin}: {sec_name!r} must be a table of parameters")
+        known = sections[sec_name].model_fields
+        for name in values:
+            if name not in known:
+                raise InputError(
+                    f"{origin}: unknown parameter '{sec_name}.{name}' (known in {sec_name}: {', '.join(known)})"
+                )
+
+
+def _merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
+    out = {k: dict(v) if isinstance(v, dict) else v for k, v in base.items()}
+    for sec, values in extra.items():
+        out.setdefault(sec, {}).update(values)
+    return out
+
+
+def _validate(data: dict[str, Any]) -> Params:
+    try:
+        return Params.model_validate(data)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"] if not str(p).startswith(("literal[", "PlanformTable")))
+        msg = err["msg"].removeprefix("Value error, ")
+        raise InputError(f"{loc}: {msg} (got {err.get('input')!r})") from None
+
+
+def preset_names() -> list[str]:
+    files = resources.files("wingbeat") / "presets"
+    return sorted(p.name.removesuffix(".toml") for p in files.iterdir() if p.name.endswith(".toml"))
+
+
+def _read_toml(text: str, origin: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise InputError(f"{origin}: not valid TOML ({exc})") from None
+
+
+def preset_overrides(name: str) -> dict[str, Any]:
+    path = resources.files("wingbeat") / "presets" / f"{name}.toml"
+    if not path.is_file():
+        raise InputError(f"--preset: unknown preset {name!r} (known: {', '.join(preset_names())})")
+    data = _read_toml(path.read_text(), f"preset {name}")
+    data.pop("about", None)
+    return data
+
+
+def parse_sets(items: list[str]) -> dict[str, Any]:
+    """``["wing.J_psi=2e-9", ...]`` -> nested overrides, every name and value checked."""
+    out: dict[str, dict[str, Any]] = {}
+    for item in items:
+        if "=" not in item:
+            raise InputError(f"--set {item!r}: expected NAME=VALUE, e.g. wing.J_psi=2e-9")
+        dotted, text = (s.strip() for s in item.split("=", 1))
+        if dotted.count(".") != 1:
+            raise InputError(f"--set {dotted!r}: expected a dotted name section.parameter, e.g. wing.J_psi")
+        sec_name, name = dotted.split(".")
+        _check_known({sec_name: {name: None}}, "--set")
+        out.setdefault(sec_name, {})[name] = _parse_value(dotted, text)
+    return out
+
+
+def load_params(
+    preset: str = DEFAULT_PRESET, config: str | Path | None = None, sets: list[str] | None = None
+) -> Params:
+    """Preset, then the TOML file, then ``--set`` items: each later one wins."""
+    data = preset_overrides(preset)
+    if config is not None:
+        path = Path(config)
+        if not path.is_file():
+            raise InputError(f"--config: no such file {str(path)!r}")
+        file_data = _read_toml(path.read_text(), f"--config {path}")
+        _check_known(file_data, f"--config {path}")
+        data = _merge(data, file_data)
+    if sets:
+        data = _merge(data, parse_sets(sets))
+    return _validate(data)
+
+
+def with_overrides(params: Params, **sections: dict[str, Any]) -> Params:
+    """A copy of ``params`` with some values replaced, validated: ``with_overrides(p, wing={"J_psi": 1e-8})``."""
+    _check_known(sections, "override")
+    return _validate(_merge(params.model_dump(), sections))
+
+
+# --------------------------------------------------------------------------- joint settings
+
+
+def check_joint_setting(k_rot: float, psi0_deg: float) -> None:
+    """A wing joint needs a positive stiffness and a set point strictly inside (-90, 90) deg."""
+    for name, value in (("--k-rot", k_rot), ("--psi0", psi0_deg)):
+        if not math.isfinite(value):
+            raise InputError(f"{name}: must be a finite number (got {value})")
+    if k_rot <= 0:
+        raise InputError(f"--k-rot: stiffness must be > 0 N m/rad (got {k_rot})")
+    if abs(psi0_deg) >= 90:
+        raise InputError(f"--psi0: set point must satisfy |psi_0| < 90 deg (got {psi0_deg})")
+

@@ -1,0 +1,99 @@
+"""Figures in the manner of the paper's Figs 6-10 (matplotlib, written as PNG)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+import xarray as xr  # noqa: E402
+
+from .results import atomic_path  # noqa: E402
+
+
+def _save(fig, path: Path) -> Path:
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=120, bbox_inches="tight", format="png")
+    plt.close(fig)
+    return path
+
+
+def stroke_figure(histories: list[tuple[str, xr.Dataset]], title: str, path: Path, normal_tangential: bool = False):
+    """Fig 6 (one history, with normal/tangential) or Figs 7-8 (several, labelled)."""
+    panels = 3
+    fig, axes = plt.subplots(panels, 1, figsize=(7, 8.5), sharex=True)
+    for label, h in histories:
+        phase = h.t.values / (h.t.values[1] - h.t.values[0]) / h.sizes["t"]
+        axes[0].plot(phase, h.psi, label=f"psi {label}".strip())
+    h0 = histories[0][1]
+    phase0 = h0.t.values / (h0.t.values[1] - h0.t.values[0]) / h0.sizes["t"]
+    axes[0].plot(phase0, h0.phi, "k--", label="phi (stroke)")
+    axes[0].set_ylabel("angle [deg]")
+    axes[0].legend(fontsize=8, ncol=2)
+    if normal_tangential:
+        axes[1].plot(phase0, h0.F_N, label="F_N")
+        axes[1].plot(phase0, h0.F_Tn, label="F_Tn")
+        axes[1].set_ylabel("force / weight")
+        axes[1].legend(fontsize=8)
+        axes[2].plot(phase0, h0.F_L, label=f"F_L (mean {float(h0.F_L.mean()):.4f})")
+        axes[2].plot(phase0, h0.F_T, label=f"F_T (mean {float(h0.F_T.mean()):.2e})")
+        axes[2].set_ylabel("force / weight")
+        axes[2].legend(fontsize=8)
+    else:
+        for label, h in histories:
+            phase = h.t.values / (h.t.values[1] - h.t.values[0]) / h.sizes["t"]
+            axes[1].plot(phase, h.F_L, label=f"{label}: mean {float(h.F_L.mean()):.3f}")
+            axes[2].plot(phase, h.F_T, label=f"{label}: mean {float(h.F_T.mean()):+.3f}")
+        axes[1].set_ylabel("lift / weight")
+        axes[2].set_ylabel("thrust / weight")
+        axes[1].legend(fontsize=8)
+        axes[2].legend(fontsize=8)
+    for ax, letter in zip(axes, "abc"):
+        ax.grid(alpha=0.3)
+        ax.set_title(f"({letter})", loc="left", fontsize=9)
+    axes[-1].set_xlabel("stroke phase t / T")
+    fig.suptitle(title, fontsize=10)
+    return _save(fig, path)
+
+
+def forcemap_figures(ds: xr.Dataset, out_dir: Path, k_star: float = 1.4e-3) -> list[Path]:
+    """Fig 9 (maps of mean lift and thrust over psi_0 and k_rot) and Fig 10 (cross-sections)."""
+    out_dir = Path(out_dir)
+    k, p = ds.k_rot.values, ds.psi0.values
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    for ax, name, cmap in zip(axes, ("mean_lift_per_weight", "mean_thrust_per_weight"), ("viridis", "RdBu_r")):
+        z = ds[name].values
+        lim = np.nanmax(np.abs(z)) if cmap == "RdBu_r" else None
+        mesh = ax.pcolormesh(p, k, z, shading="auto", cmap=cmap,
+                             vmin=-lim if lim else None, vmax=lim)
+        ax.contour(p, k, z, levels=[0.5] if name.startswith("mean_lift") else [0.0], colors="k", linewidths=0.8)
+        ax.set_yscale("log")
+        ax.set_xlabel("set point psi_0 [deg]")
+        ax.set_ylabel("stiffness k_rot [N m/rad]")
+        fig.colorbar(mesh, ax=ax, label=f"{name.split('_')[1]} per wing / body weight")
+    axes[0].set_title("(a) average lift (black: 0.5, hover with two wings)", fontsize=9, loc="left")
+    axes[1].set_title("(b) average thrust", fontsize=9, loc="left")
+    paths = [_save(fig, out_dir / "fig09_forcemap.png")]
+
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+    at0 = ds.sel(psi0=0.0, method="nearest")
+    axes[0].semilogx(k, at0.mean_lift_per_weight, label="lift")
+    axes[0].semilogx(k, at0.mean_thrust_per_weight, label="thrust")
+    axes[0].axvline(k_star, color="gray", ls=":", label=f"k* = {k_star:g}")
+    axes[0].set_xlabel("k_rot [N m/rad]")
+    axes[0].set_title(f"(a) psi_0 = {float(at0.psi0):g} deg", fontsize=9, loc="left")
+    atk = ds.sel(k_rot=k_star, method="nearest")
+    axes[1].plot(p, atk.mean_lift_per_weight, label="lift")
+    axes[1].plot(p, atk.mean_thrust_per_weight, label="thrust")
+    axes[1].set_xlabel("psi_0 [deg]")
+    axes[1].set_title(f"(b) k_rot = {float(atk.k_rot):.3g} N m/rad", fontsize=9, loc="left")
+    for ax in axes:
+        ax.set_ylabel("force per wing / body weight")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    paths.append(_save(fig, out_dir / "fig10_sections.png"))
+    return paths

@@ -1,0 +1,175 @@
+"""The paper reproduction (the main job): Section 4 figures, the force map and the report."""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy.optimize import minimize_scalar
+
+from . import __version__
+from .calibrate import calibrate_section4
+from .forcemap import force_map, point_forces, stroke_history
+from .params import load_params, with_overrides
+from .plots import forcemap_figures, stroke_figure
+from .results import write_netcdf, write_text
+
+K_STAR = 1.4e-3          # N m/rad, the paper's lift-optimal stiffness (Figs 6, 10)
+K_NOMINAL = 3.7e-3       # N m/rad, the controller's nominal stiffness (Section 6.2)
+K_MAX = 1.11e-2          # N m/rad, the controller's upper stiffness limit (Section 6.2)
+PRESETS = ("mahjoubi2012", "mahjoubi2012-kgcm2", "mahjoubi2012-printed")
+
+
+@dataclass
+class Row:
+    quantity: str
+    paper: float | None   # None: a claim without a number
+    claim: str            # how the paper states it
+    values: dict[str, float]
+    check: str            # "rel" compare to paper, "below" / "above": value must lie below / above paper
+
+
+def lift_optimum(params, lo=3e-4, hi=1.5e-2, n=80) -> float:
+    """k_rot maximising the mean lift at psi_0 = 0: a log grid, then Brent refinement around its best."""
+    ks = np.geomspace(lo, hi, n)
+    lifts = force_map(params, ks, [0.0], progress=False).mean_lift_per_weight.values[:, 0]
+    i = int(np.nanargmax(lifts))
+    a, b = math.log(ks[max(i - 1, 0)]), math.log(ks[min(i + 1, n - 1)])
+    res = minimize_scalar(lambda x: -point_forces(params, math.exp(x), 0.0)["mean_lift_per_weight"],
+                          bounds=(a, b), method="bounded", options={"xatol": 1e-4})
+    return math.exp(res.x)
+
+
+def section4_numbers(params) -> dict[str, float]:
+    at0 = point_forces(params, K_STAR, 0.0)
+    minus, plus = point_forces(params, K_STAR, -15.0), point_forces(params, K_STAR, 15.0)
+    sweep = force_map(params, [K_STAR], np.linspace(-15, 15, 31), progress=False).mean_lift_per_weight.values[0]
+    return {
+        "lift0": at0["mean_lift_per_weight"],
+        "thrust0": at0["mean_thrust_per_weight"],
+        "lift_m15": minus["mean_lift_per_weight"],
+        "lift_p15": plus["mean_lift_per_weight"],
+        "thrust_m15": minus["mean_thrust_per_weight"],
+        "thrust_p15": plus["mean_thrust_per_weight"],
+        "k_star": lift_optimum(params),
+        "lift_loss15": 1 - float(np.nanmin(sweep)) / at0["mean_lift_per_weight"],
+        "lift_nominal": point_forces(params, K_NOMINAL, 0.0)["mean_lift_per_weight"],
+        "lift_kmax": point_forces(params, K_MAX, 0.0)["mean_lift_per_weight"],
+    }
+
+
+def build_rows(numbers: dict[str, dict[str, float]]) -> list[Row]:
+    def vals(key):
+        return {p: numbers[p][key] for p in numbers}
+
+    return [
+        Row("mean lift per wing at k* = 1.4e-3, psi_0 = 0 [weights]", 0.7252, "0.7252 g", vals("lift0"), "rel"),
+        Row("mean thrust per wing there [weights]", 9.312e-7, "9.312e-7 g (~0)", vals("thrust0"), "abs"),
+        Row("mean lift at psi_0 = -15 deg", 0.6366, "0.6366 g", vals("lift_m15"), "rel"),
+        Row("mean lift at psi_0 = +15 deg", 0.6366, "0.6366 g", vals("lift_p15"), "rel"),
+        Row("mean thrust at psi_0 = -15 deg", 0.3098, "+0.3098 g", vals("thrust_m15"), "rel"),
+        Row("mean thrust at psi_0 = +15 deg", -0.3098, "-0.3098 g", vals("thrust_p15"), "rel"),
+        Row("lift-optimal stiffness k* at psi_0 = 0 [N m/rad]", K_STAR, "1.4e-3", vals("k_star"), "rel"),
+        Row("largest lift loss for |psi_0| <= 15 deg at k*", 0.13, "no larger than 13 %", vals("lift_loss15"), "below"),
+        Row("lift at the nominal k_rot = 3.7e-3 (hover needs 0.5)", 0.5, "enough to hover", vals("lift_nominal"),
+            "above"),
+        Row("lift at the stiffest k_rot = 1.11e-2 (descent needs < 0.5)", 0.5, "range used to descend",
+            vals("lift_kmax"), "below"),
+    ]
+
+
+def _cell(row: Row, value: float) -> str:
+    if not math.isfinite(value):
+        return "diverged"
+    if row.check == "rel":
+        return f"{value:.4g} ({(value - row.paper) / abs(row.paper):+.1%})"
+    if row.check == "abs":
+        return f"{value:.2e}"
+    ok = value < row.paper if row.check == "below" else value > row.paper
+    return f"{value:.4g} ({'yes' if ok else 'NO'})"
+
+
+def report_table(rows: list[Row]) -> str:
+    presets = list(rows[0].values)
+    head = "| quantity | paper | " + " | ".join(f"`{p}`" for p in presets) + " |"
+    lines = [head, "|" + "---|" * (2 + len(presets))]
+    for r in rows:
+        lines.append(f"| {r.quantity} | {r.claim} | " + " | ".join(_cell(r, r.values[p]) for p in presets) + " |")
+    return "\n".join(lines)
+
+
+PROFILE_J = (3e-10, 1e-9, 2e-9, 4e-9, 1.5e-8)
+
+
+def calibration_profile(printed) -> str:
+    """Markdown table: for each J_psi, the best-fitting b_psi and the misfits it leaves."""
+    lines = ["| J_psi [kg m^2] | fitted b_psi [N m s] | lift(0) | lift(-15) | thrust(-15) | dL/dlog k |",
+             "|---|---|---|---|---|---|"]
+    for J in PROFILE_J:
+        cal = calibrate_section4(with_overrides(printed, wing={"J_psi": J}))
+        lines.append(f"| {J:.1e} | {cal.b_psi:.3e} | " + " | ".join(f"{r:+.2%}" for r in cal.residuals) + " |")
+    return "\n".join(lines)
+
+
+def run(out: Path, log=print) -> Path:
+    """Write figures, the force map and report.md under ``out``; return the report's path."""
+    out = Path(out)
+    t0 = time.perf_counter()
+    params = load_params("mahjoubi2012")
+    log("Figs 6-8: stroke-cycle time histories")
+    stroke_figure([("", stroke_history(params, K_STAR, 0.0))],
+                  "Fig 6: k_rot = 1.4e-3 N m/rad, psi_0 = 0", out / "fig06_stroke.png", normal_tangential=True)
+    stroke_figure([(f"{m:g} k*", stroke_history(params, m * K_STAR, 0.0)) for m in (0.5, 1, 2, 4)],
+                  "Fig 7: psi_0 = 0, k_rot = multiples of k*", out / "fig07_stiffness.png")
+    stroke_figure([(f"psi_0 = {p:+g}", stroke_history(params, K_STAR, p)) for p in (-15.0, 0.0, 15.0)],
+                  "Fig 8: k_rot = k*, several set points", out / "fig08_setpoint.png")
+    log("Figs 9-10: force map 101 x 61")
+    ds = force_map(params, np.geomspace(1e-4, 2e-2, 101), np.linspace(-45, 45, 61))
+    write_netcdf(ds, out / "forcemap.nc")
+    forcemap_figures(ds, out)
+    log("Section 4 numbers for each preset")
+    numbers = {p: section4_numbers(load_params(p)) for p in PRESETS}
+    log("Fitting b_psi to the printed numbers for a range of J_psi")
+    profile = calibration_profile(load_params("mahjoubi2012-printed"))
+    text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile,
+                         seconds=time.perf_counter() - t0)
+    write_text(text, out / "report.md")
+    log(f"wrote {out / 'report.md'}")
+    return out / "report.md"
+
+
+REPORT = """# wingbeat reproduction report
+
+wingbeat {version}: Mahjoubi & Byl (2012), Sections 4 and 6.  Forces are per wing, in units of the
+body weight m_body g (the paper's "g-Force").  Percentages are deviations from the paper's value;
+yes/NO says whether the paper's qualitative claim holds.  Presets (see docs/reproduction.md):
+
+- `mahjoubi2012` (default): Table 1 except J_psi = 1.0e-9 kg m^2 (a light wing) and b_psi = 5.7e-6 N m s, fitted
+  from the paper's Section 4 numbers.
+- `mahjoubi2012-kgcm2`: Table 1 with J_psi = 1.5e-4 read as kg cm^2 (1.5e-8 kg m^2).
+- `mahjoubi2012-printed`: Table 1 exactly as printed (J_psi = 1.5e-4 kg m^2): the wing barely pitches.
+
+## Section 4 and the Section 6 stiffness range
+
+{table}
+
+## Fitting the pitch damping
+
+For each pitch inertia J_psi, the b_psi that best fits the four Section 4 conditions (relative
+misfits; dL/dlog k = 0 at the optimum).  The fit improves steadily towards the quasi-static limit
+J_psi -> 0, so J_psi is not identifiable from the paper; the default preset takes a light wing's
+J_psi = 1e-9 kg m^2 and the b_psi fitted at it.
+
+{profile}
+
+## Files
+
+- `fig06_stroke.png`, `fig07_stiffness.png`, `fig08_setpoint.png`: one periodic stroke cycle (Figs 6-8).
+- `fig09_forcemap.png`, `fig10_sections.png`: mean lift and thrust over (psi_0, k_rot) (Figs 9-10).
+- `forcemap.nc`: the 101 x 61 map (netCDF, dims k_rot [N m/rad] and psi0 [deg]).
+
+Generated in {seconds:.0f} s.
+"""

@@ -1,0 +1,44 @@
+"""Quasi-steady coefficients and signed forces, Eqs 18-20, 23-26, 30-31."""
+
+import math
+
+import numpy as np
+
+from wingbeat.aero import normal_coefficient, tangential_coefficient, wing_forces
+from wingbeat.wing import wing_model
+
+
+def test_coefficients_known_values():
+    assert math.isclose(normal_coefficient(1.0, 3.4), 3.4)
+    assert math.isclose(normal_coefficient(math.sin(math.radians(30)), 3.4), 1.7)
+    # Eq 19: 0.4 cos^2(2 alpha) for alpha <= 45 deg, 0 above
+    a = math.radians(20)
+    assert math.isclose(tangential_coefficient(math.sin(a), math.cos(a), 0.4, math.radians(45)),
+                        0.4 * math.cos(2 * a) ** 2, rel_tol=1e-12)
+    a = math.radians(50)
+    assert tangential_coefficient(math.sin(a), math.cos(a), 0.4, math.radians(45)) == 0.0
+
+
+def test_forces_oppose_the_stroke_and_mirror(params):
+    model = wing_model(params)
+    # Wing moving towards +s with the trailing edge trailing (psi < 0): drag along -s, lift up.
+    f = wing_forces(model, -0.6, 0.0, 150.0)
+    assert f.thrust < 0 and f.lift > 0 and f.normal < 0
+    # At psi = 0 the plate is square to the flow: pure drag, no lift.
+    f0 = wing_forces(model, 0.0, 0.0, 150.0)
+    assert abs(f0.lift) < 1e-15 and f0.thrust < 0
+    assert math.isclose(-f0.thrust, model.K_trs * 3.4 * 150.0**2, rel_tol=1e-12)
+    # Mirror: psi -> -psi, psi' -> -psi', phi' -> -phi' keeps lift and flips thrust.
+    for psi, dpsi, dphi in ((-0.6, 3.0, 150.0), (0.9, -20.0, 80.0), (1.2, 5.0, -40.0)):
+        a, b = wing_forces(model, psi, dpsi, dphi), wing_forces(model, -psi, -dpsi, -dphi)
+        assert np.isclose(a.lift, b.lift, rtol=1e-12) and np.isclose(a.thrust, -b.thrust, rtol=1e-12)
+
+
+def test_rotational_force_opposes_pitch_velocity(params):
+    """Eq 25 as the paper states it: F_N,rot acts against the wing's pitch velocity."""
+    model = wing_model(params)
+    base = wing_forces(model, 0.3, 0.0, 120.0).normal
+    for dpsi in (-50.0, 50.0):
+        extra = wing_forces(model, 0.3, dpsi, 120.0).normal - base
+        assert np.sign(extra) == -np.sign(dpsi)
+        assert math.isclose(abs(extra), model.K_rot * 120.0 * 50.0, rel_tol=1e-12)

@@ -1,0 +1,111 @@
+"""Wing-pitch dynamics and the periodic steady state, Eqs 29-31."""
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+from wingbeat.aero import wing_forces
+from wingbeat.forcemap import force_map, point_forces
+from wingbeat.params import load_params, with_overrides
+from wingbeat.reproduce import lift_optimum
+from wingbeat.wing import cycle_history_jit, periodic_state_jit, stable_steps, wing_model
+
+
+def test_mirror_symmetry_of_the_set_point(params):
+    """psi_0 -> -psi_0 keeps the mean lift and flips the mean thrust; psi_0 = 0 gives no thrust."""
+    for k in (8e-4, 1.4e-3, 4e-3):
+        for p in (5.0, 15.0, 30.0):
+            a, b = point_forces(params, k, p), point_forces(params, k, -p)
+            assert math.isclose(a["mean_lift_N"], b["mean_lift_N"], rel_tol=1e-8)
+            assert math.isclose(a["mean_thrust_N"], -b["mean_thrust_N"], rel_tol=1e-7)
+        assert abs(point_forces(params, k, 0.0)["mean_thrust_per_weight"]) < 1e-8
+
+
+def test_negative_set_point_gives_positive_thrust(params):
+    """The paper's Fig 8: psi_0 < 0 drives the wing towards +s (increasing stroke angle)."""
+    assert point_forces(params, 1.4e-3, -15.0)["mean_thrust_per_weight"] > 0.1
+
+
+def test_independent_of_the_initial_pitch(params):
+    model = wing_model(params)
+    steps = stable_steps(model, 1.4e-3, params.numerics.steps_per_cycle)
+    lifts = [periodic_state_jit(model, 1.4e-3, math.radians(-10), steps=steps, psi_init=math.radians(p)).mean_lift
+             for p in (-70.0, -10.0, 0.0, 45.0)]
+    assert np.ptp(lifts) < 1e-8 * abs(lifts[0])
+
+
+def test_halving_the_step_changes_nothing_that_matters(params):
+    """Mean forces (in body weights) move by less than 1e-4 when the RK4 step is halved."""
+    base = point_forces(params, 1.4e-3, -15.0)
+    n = base["steps_per_cycle"]
+    fine = point_forces(with_overrides(params, numerics={"steps_per_cycle": 2 * n}), 1.4e-3, -15.0)
+    assert fine["steps_per_cycle"] == 2 * n
+    for key in ("mean_lift_per_weight", "mean_thrust_per_weight"):
+        assert abs(fine[key] - base[key]) < 1e-4
+
+
+def test_quasi_static_limit():
+    """As J -> 0 (no damping, no rotational force) psi tracks the root of k (psi - psi_0) = z_CoP F_N."""
+    p = with_overrides(load_params("mahjoubi2012-printed"), wing={"J_psi": 1e-12, "b_psi": 1e-8},
+                       aero={"C_rot": 0.0})
+    model = wing_model(p)
+    k, psi0 = 1.4e-3, math.radians(-10)
+    steps = stable_steps(model, k, 64)
+    st = periodic_state_jit(model, k, psi0, steps=steps)
+    t, phi, psi, _, forces = cycle_history_jit(model, k, psi0, st.state, steps=steps)
+
+    def balance(x, rate):
+        return k * (x - psi0) - model.z_cop * float(wing_forces(model, x, 0.0, rate).normal)
+
+    rates = -model.phi_0 * model.omega * np.sin(model.omega * np.asarray(t))
+    root = np.array([brentq(balance, -1.5, 1.5, args=(r,)) for r in rates])
+    assert np.max(np.abs(np.asarray(psi) - root)) < math.radians(0.3)
+    static_lift = np.mean([float(wing_forces(model, x, 0.0, r).lift) for x, r in zip(root, rates)])
+    assert math.isclose(float(st.mean_lift), static_lift, rel_tol=5e-3)
+
+
+def test_default_preset_reproduces_section_4(params):
+    """The acceptance numbers of the force analysis."""
+    at0 = point_forces(params, 1.4e-3, 0.0)
+    assert abs(at0["mean_lift_per_weight"] / 0.7252 - 1) < 0.03
+    assert abs(at0["mean_thrust_per_weight"]) < 1e-3
+    for sign in (-1, 1):
+        r = point_forces(params, 1.4e-3, sign * 15.0)
+        assert abs(r["mean_lift_per_weight"] / 0.6366 - 1) < 0.03
+        assert abs(r["mean_thrust_per_weight"] / (-sign * 0.3098) - 1) < 0.05
+    assert abs(lift_optimum(params) / 1.4e-3 - 1) < 0.10
+    # Section 6.2: the nominal stiffness lifts the vehicle, the stiffest one does not.
+    assert point_forces(params, 3.7e-3, 0.0)["mean_lift_per_weight"] > 0.5
+    assert point_forces(params, 1.11e-2, 0.0)["mean_lift_per_weight"] < 0.5
+
+
+def test_printed_inertia_leaves_the_wing_almost_still():
+    """Why the printed J_psi = 1.5e-4 kg m^2 cannot be the paper's: the wing hardly pitches."""
+    r = point_forces(load_params("mahjoubi2012-printed"), 1.4e-3, 0.0)
+    assert r["psi_max_deg"] - r["psi_min_deg"] < 1.0
+    assert abs(r["mean_lift_per_weight"]) < 0.01
+
+
+def test_force_map_is_batched_point_forces(params):
+    ks, ps = np.array([9e-4, 1.4e-3, 3e-3]), np.array([-20.0, 0.0, 20.0])
+    ds = force_map(params, ks, ps, chunk_rows=2, progress=False)
+    assert ds.mean_lift_per_weight.dims == ("k_rot", "psi0")
+    for i, k in enumerate(ks):
+        for j, p in enumerate(ps):
+            one = point_forces(params, float(k), float(p))
+            assert math.isclose(float(ds.mean_lift_per_weight[i, j]), one["mean_lift_per_weight"], rel_tol=1e-9)
+    assert np.allclose(ds.mean_thrust_per_weight[:, 0], -ds.mean_thrust_per_weight[:, 2], rtol=1e-7)
+
+
+def test_same_inputs_same_numbers(params):
+    a = point_forces(params, 2e-3, 7.0)
+    b = point_forces(load_params(), 2e-3, 7.0)
+    assert a == b
+
+
+@pytest.mark.parametrize("k", [1e-4, 2e-2])
+def test_stiffness_range_ends_are_stable(params, k):
+    r = point_forces(params, k, 45.0)
+    assert math.isfinite(r["mean_lift_N"]) and r["periodic"]
