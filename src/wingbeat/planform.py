@@ -17,7 +17,7 @@ from scipy.integrate import quad
 from .params import PlanformTable, Wing
 
 # The paper's wing (Fig 5) is not tabulated.  This beta-shaped chord reproduces all three of its
-# printed constants (to 1e-12, fitted once; see docs/reproduction.md): nearly rectangular,
+# printed constants (to 1e-8, fitted once; see docs/reproduction.md): nearly rectangular,
 # c ~ 0.30 R_W, rounded at root and tip.
 MAHJOUBI2012_SHAPE = (0.3417908, 0.06647057, 0.13106407)
 

@@ -73,7 +73,7 @@ def build_rows(numbers: dict[str, dict[str, float]]) -> list[Row]:
         Row("mean thrust at psi_0 = -15 deg", 0.3098, "+0.3098 g", vals("thrust_m15"), "rel"),
         Row("mean thrust at psi_0 = +15 deg", -0.3098, "-0.3098 g", vals("thrust_p15"), "rel"),
         Row("lift-optimal stiffness k* at psi_0 = 0 [N m/rad]", K_STAR, "1.4e-3", vals("k_star"), "rel"),
-        Row("largest lift loss for |psi_0| <= 15 deg at k*", 0.13, "no larger than 13 %", vals("lift_loss15"), "below"),
+        Row("largest lift loss for psi_0 within +-15 deg at k*", 0.13, "no larger than 13 %", vals("lift_loss15"), "below"),
         Row("lift at the nominal k_rot = 3.7e-3 (hover needs 0.5)", 0.5, "enough to hover", vals("lift_nominal"),
             "above"),
         Row("lift at the stiffest k_rot = 1.11e-2 (descent needs < 0.5)", 0.5, "range used to descend",
