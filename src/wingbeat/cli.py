@@ -86,7 +86,13 @@ def forcemap(
     ds = force_map(_params(preset, config, set_), ks, parse_range(psi0, "--psi0"))
     _writable(out)
     write_netcdf(ds, out)
-    typer.echo(f"wrote {out} ({ds.sizes['k_rot']} x {ds.sizes['psi0']} points)")
+    typer.echo(f"wrote {out} ({ds.sizes['k_rot']} x {ds.sizes['psi0']} points, "
+               f"{ds.attrs['steps_per_cycle']} RK4 steps per cycle)")
+    diverged = int((~np.isfinite(ds.mean_lift_per_weight)).sum())
+    aperiodic = int((ds.periodicity_residual > ds.attrs["periodic_tol_rad"]).sum())
+    if diverged or aperiodic:
+        typer.echo(f"warning: {diverged} points diverged and {aperiodic} did not settle to a periodic "
+                   f"cycle within numerics.max_cycles (see variables periodicity_residual, cycles)", err=True)
 
 
 @plot_app.command("forcemap")

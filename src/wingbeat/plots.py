@@ -22,15 +22,19 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
+def _phase(h: xr.Dataset) -> np.ndarray:
+    """t / T of each sample of a one-cycle history."""
+    return np.arange(h.sizes["t"]) / h.sizes["t"]
+
+
 def stroke_figure(histories: list[tuple[str, xr.Dataset]], title: str, path: Path, normal_tangential: bool = False):
     """Fig 6 (one history, with normal/tangential) or Figs 7-8 (several, labelled)."""
     panels = 3
     fig, axes = plt.subplots(panels, 1, figsize=(7, 8.5), sharex=True)
     for label, h in histories:
-        phase = h.t.values / (h.t.values[1] - h.t.values[0]) / h.sizes["t"]
-        axes[0].plot(phase, h.psi, label=f"psi {label}".strip())
+        axes[0].plot(_phase(h), h.psi, label=f"psi {label}".strip())
     h0 = histories[0][1]
-    phase0 = h0.t.values / (h0.t.values[1] - h0.t.values[0]) / h0.sizes["t"]
+    phase0 = _phase(h0)
     axes[0].plot(phase0, h0.phi, "k--", label="phi (stroke)")
     axes[0].set_ylabel("angle [deg]")
     axes[0].legend(fontsize=8, ncol=2)
@@ -45,7 +49,7 @@ def stroke_figure(histories: list[tuple[str, xr.Dataset]], title: str, path: Pat
         axes[2].legend(fontsize=8)
     else:
         for label, h in histories:
-            phase = h.t.values / (h.t.values[1] - h.t.values[0]) / h.sizes["t"]
+            phase = _phase(h)
             axes[1].plot(phase, h.F_L, label=f"{label}: mean {float(h.F_L.mean()):.3f}")
             axes[2].plot(phase, h.F_T, label=f"{label}: mean {float(h.F_T.mean()):+.3f}")
         axes[1].set_ylabel("lift / weight")
@@ -64,7 +68,7 @@ def forcemap_figures(ds: xr.Dataset, out_dir: Path, k_star: float = 1.4e-3) -> l
     """Fig 9 (maps of mean lift and thrust over psi_0 and k_rot) and Fig 10 (cross-sections)."""
     out_dir = Path(out_dir)
     k, p = ds.k_rot.values, ds.psi0.values
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2))
+    fig, axes = plt.subplots(1, 2, figsize=(12, 4.4), layout="constrained")
     for ax, name, cmap in zip(axes, ("mean_lift_per_weight", "mean_thrust_per_weight"), ("viridis", "RdBu_r")):
         z = ds[name].values
         lim = np.nanmax(np.abs(z)) if cmap == "RdBu_r" else None

@@ -168,7 +168,7 @@ def periodic_state(model: WingModel, k_rot, psi_0, steps: int = 200, max_cycles:
     first = run(start)
     init = (jnp.ones((), dtype=int), first[0], _residual(model, start, first[0]), first)
     n, y, res, (_, lift, thrust, lo, hi) = lax.while_loop(cond, body, init)
-    # The state at the start of the measured cycle:
+    # y ends the measured cycle; within `res` it is also where that periodic cycle starts.
     return PeriodicState(lift, thrust, lo, hi, y, res, n)
 
 
