@@ -93,6 +93,11 @@ class Joint(Section):
 
 class Body(Section):
     m_body: float = _unit("kg", "vehicle mass (Table 1)", default=4e-3, gt=0)
+    J_xx: float = _unit("kg m^2", "body inertia about x (Eq 36, printed N.m.s^2)", default=30e-5, gt=0)
+    J_yy: float = _unit("kg m^2", "body inertia about y (Eq 36)", default=3e-5, gt=0)
+    J_zz: float = _unit("kg m^2", "body inertia about z (Eq 36)", default=3e-5, gt=0)
+    b_omega: float = _unit("N m s", "passive rotational damping of the body (Table 2)", default=3e-3, ge=0)
+    b_v: float = _unit("N s^2/m^2", "quadratic translational drag of the body (Table 2)", default=1e-2, ge=0)
 
 
 class Numerics(Section):
