@@ -105,3 +105,14 @@ def test_console_script_exit_status():
                           capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2
     assert proc.stderr.strip().count("\n") == 0 and "Traceback" not in proc.stderr
+
+
+def test_divergence_exits_3_with_time_and_state(capsys, monkeypatch):
+    """Forcing an unstable step (bypassing the automatic choice) must stop with when and where."""
+    import wingbeat.forcemap as fm
+
+    monkeypatch.setattr(fm, "stable_steps", lambda model, k_max, requested: requested)
+    code, _, err = run(capsys, "forces", "--k-rot", "1e-3", "--psi0", "0",
+                       "--set", "wing.J_psi=1e-11", "--set", "numerics.steps_per_cycle=16")
+    assert code == 3
+    assert "t = " in err and "state" in err and len(err.strip().splitlines()) == 1

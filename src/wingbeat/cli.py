@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -57,7 +58,8 @@ def forces(
     if as_json:
         typer.echo(json.dumps(out))
         return
-    typer.echo(f"k_rot = {k_rot:g} N m/rad, psi_0 = {psi0:g} deg ({out['cycles']} cycles to periodic, "
+    settled = "periodic after" if out["periodic"] else "warning: NOT periodic after"
+    typer.echo(f"k_rot = {k_rot:g} N m/rad, psi_0 = {psi0:g} deg ({settled} {out['cycles']} cycles, "
                f"residual {out['periodicity_residual_rad']:.1e} rad)")
     typer.echo(f"mean lift   {out['mean_lift_N']:+.6e} N = {out['mean_lift_per_weight']:+.4f} body weights per wing")
     typer.echo(f"mean thrust {out['mean_thrust_N']:+.6e} N = {out['mean_thrust_per_weight']:+.4f} body weights per wing")
@@ -150,14 +152,8 @@ def _writable(path: Path) -> None:
         folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InputError(f"--out: cannot create folder {str(folder)!r} ({exc.strerror})") from None
-    if not folder.is_dir() or not _can_write(folder):
+    if not os.access(folder, os.W_OK):
         raise InputError(f"--out: folder {str(folder)!r} is not writable")
-
-
-def _can_write(folder: Path) -> bool:
-    import os
-
-    return os.access(folder, os.W_OK)
 
 
 def main(argv: list[str] | None = None) -> int:

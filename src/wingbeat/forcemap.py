@@ -13,8 +13,8 @@ import xarray as xr
 from tqdm.auto import tqdm
 
 from . import __version__
-from .errors import InputError
-from .params import Params, check_joint_setting
+from .errors import DivergenceError, InputError
+from .params import Params, check_joint_setting, check_set_point, check_stiffness
 from .wing import cycle_history_jit, periodic_state_batch_jit, periodic_state_jit, stable_steps, wing_model
 
 
@@ -24,19 +24,24 @@ def _numerics(params: Params, model, k_max: float) -> dict:
             "tol": n.periodic_tol}
 
 
-def _check_finite(value, what: str) -> None:
-    if not np.all(np.isfinite(np.asarray(value))):
-        raise InputError(f"{what}: the wing-pitch simulation diverged (non-finite state); "
-                         "check wing.J_psi, wing.b_psi and the joint setting")
-
-
-def point_forces(params: Params, k_rot: float, psi0_deg: float) -> dict:
-    """Periodic-steady-state cycle averages for one joint setting, as plain numbers."""
+def _periodic(params: Params, k_rot: float, psi0_deg: float):
+    """Checked joint setting -> (model, numerics, PeriodicState); a non-finite state is a divergence."""
     check_joint_setting(k_rot, psi0_deg)
     model = wing_model(params)
     num = _numerics(params, model, k_rot)
     st = periodic_state_jit(model, k_rot, math.radians(psi0_deg), **num)
-    _check_finite(st.state, f"k_rot={k_rot}, psi0={psi0_deg} deg")
+    if not np.all(np.isfinite(np.asarray(st.state))):
+        period = 1.0 / params.stroke.frequency_hz
+        raise DivergenceError(
+            f"wing pitch at k_rot={k_rot}, psi0={psi0_deg} deg became non-finite by t = {int(st.cycles) * period:.3g} s "
+            f"(cycle {int(st.cycles)}, state psi, psi' = {np.asarray(st.state).tolist()}); "
+            "check wing.J_psi, wing.b_psi and numerics.steps_per_cycle")
+    return model, num, st
+
+
+def point_forces(params: Params, k_rot: float, psi0_deg: float) -> dict:
+    """Periodic-steady-state cycle averages for one joint setting, as plain numbers."""
+    _, num, st = _periodic(params, k_rot, psi0_deg)
     w = params.weight
     return {
         "k_rot_N_m_per_rad": k_rot,
@@ -63,9 +68,9 @@ def force_map(params: Params, k_rot, psi0_deg, chunk_rows: int = 8, progress: bo
     k_rot = np.asarray(k_rot, dtype=float)
     psi0_deg = np.asarray(psi0_deg, dtype=float)
     for k in k_rot:
-        check_joint_setting(float(k), 0.0)
+        check_stiffness(float(k))
     for p in psi0_deg:
-        check_joint_setting(1.0, float(p))
+        check_set_point(float(p))
     model = wing_model(params)
     psi0 = jnp.radians(jnp.asarray(psi0_deg))
     num = _numerics(params, model, float(k_rot.max()))
@@ -105,19 +110,12 @@ def force_map(params: Params, k_rot, psi0_deg, chunk_rows: int = 8, progress: bo
             "steps_per_cycle": num["steps"],
         },
     )
-    if not np.all(np.isfinite(data["mean_lift"])):
-        bad = int(np.sum(~np.isfinite(data["mean_lift"])))
-        ds.attrs["diverged_points"] = bad
     return ds
 
 
 def stroke_history(params: Params, k_rot: float, psi0_deg: float) -> xr.Dataset:
     """One periodic stroke cycle: stroke and pitch angles, normal/tangential and lift/thrust (Figs 6-8)."""
-    check_joint_setting(k_rot, psi0_deg)
-    model = wing_model(params)
-    num = _numerics(params, model, k_rot)
-    st = periodic_state_jit(model, k_rot, math.radians(psi0_deg), **num)
-    _check_finite(st.state, f"k_rot={k_rot}, psi0={psi0_deg} deg")
+    model, num, st = _periodic(params, k_rot, psi0_deg)
     t, phi, psi, psi_dot, f = cycle_history_jit(model, k_rot, math.radians(psi0_deg), st.state, steps=num["steps"])
     w = params.weight
     per_w = {"units": "body weights (m_body g)"}

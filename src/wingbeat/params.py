@@ -254,13 +254,18 @@ def with_overrides(params: Params, **sections: dict[str, Any]) -> Params:
 # --------------------------------------------------------------------------- joint settings
 
 
-def check_joint_setting(k_rot: float, psi0_deg: float) -> None:
-    """A wing joint needs a positive stiffness and a set point strictly inside (-90, 90) deg."""
-    for name, value in (("--k-rot", k_rot), ("--psi0", psi0_deg)):
-        if not math.isfinite(value):
-            raise InputError(f"{name}: must be a finite number (got {value})")
-    if k_rot <= 0:
-        raise InputError(f"--k-rot: stiffness must be > 0 N m/rad (got {k_rot})")
-    if abs(psi0_deg) >= 90:
+def check_stiffness(k_rot: float) -> None:
+    """A wing joint needs a finite, positive stiffness."""
+    if not math.isfinite(k_rot) or k_rot <= 0:
+        raise InputError(f"--k-rot: stiffness must be a finite number > 0 N m/rad (got {k_rot})")
+
+
+def check_set_point(psi0_deg: float) -> None:
+    """A set point must lie strictly inside (-90, 90) deg."""
+    if not math.isfinite(psi0_deg) or abs(psi0_deg) >= 90:
         raise InputError(f"--psi0: set point must satisfy |psi_0| < 90 deg (got {psi0_deg})")
 
+
+def check_joint_setting(k_rot: float, psi0_deg: float) -> None:
+    check_stiffness(k_rot)
+    check_set_point(psi0_deg)
