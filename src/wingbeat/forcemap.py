@@ -31,11 +31,12 @@ def _periodic(params: Params, k_rot: float, psi0_deg: float):
     num = _numerics(params, model, k_rot)
     st = periodic_state_jit(model, k_rot, math.radians(psi0_deg), **num)
     if not np.all(np.isfinite(np.asarray(st.state))):
-        period = 1.0 / params.stroke.frequency_hz
+        period, n = 1.0 / params.stroke.frequency_hz, int(st.cycles)
+        psi, rate = np.asarray(st.cycle_start).tolist()
         raise DivergenceError(
-            f"wing pitch at k_rot={k_rot}, psi0={psi0_deg} deg became non-finite by t = {int(st.cycles) * period:.3g} s "
-            f"(cycle {int(st.cycles)}, state psi, psi' = {np.asarray(st.state).tolist()}); "
-            "check wing.J_psi, wing.b_psi and numerics.steps_per_cycle")
+            f"wing pitch at k_rot={k_rot}, psi0={psi0_deg} deg became non-finite in cycle {n}, "
+            f"t = {(n - 1) * period:.3g}..{n * period:.3g} s; state at t = {(n - 1) * period:.3g} s: "
+            f"psi = {psi:.6g} rad, psi' = {rate:.6g} rad/s; check wing.J_psi, wing.b_psi and numerics.steps_per_cycle")
     return model, num, st
 
 

@@ -140,6 +140,7 @@ class PeriodicState(NamedTuple):
     psi_min: jnp.ndarray
     psi_max: jnp.ndarray
     state: jnp.ndarray     # (psi, psi') at phase 0 of the periodic cycle
+    cycle_start: jnp.ndarray  # (psi, psi') at the start of the last cycle run (the last finite one on divergence)
     residual: jnp.ndarray  # max |change of (psi, psi'/omega)| over the last cycle [rad]
     cycles: jnp.ndarray    # cycles run
 
@@ -158,18 +159,19 @@ def periodic_state(model: WingModel, k_rot, psi_0, steps: int = 200, max_cycles:
         return rk4_cycle(model, k_rot, psi_0, y, phi_dot)[:5]
 
     def cond(c):
-        return (c[0] < max_cycles) & ~(c[2] <= tol)  # NaN residual keeps going, then reports NaN
+        n, y, res = c[0], c[1], c[2]
+        return (n < max_cycles) & ~(res <= tol) & jnp.all(jnp.isfinite(y))  # stop at a divergence
 
     def body(c):
-        n, y, _, _ = c
+        n, y = c[0], c[1]
         out = run(y)
-        return n + 1, out[0], _residual(model, y, out[0]), out
+        return n + 1, out[0], _residual(model, y, out[0]), out, y
 
     first = run(start)
-    init = (jnp.ones((), dtype=int), first[0], _residual(model, start, first[0]), first)
-    n, y, res, (_, lift, thrust, lo, hi) = lax.while_loop(cond, body, init)
+    init = (jnp.ones((), dtype=int), first[0], _residual(model, start, first[0]), first, start)
+    n, y, res, (_, lift, thrust, lo, hi), y_prev = lax.while_loop(cond, body, init)
     # y ends the measured cycle; within `res` it is also where that periodic cycle starts.
-    return PeriodicState(lift, thrust, lo, hi, y, res, n)
+    return PeriodicState(lift, thrust, lo, hi, y, y_prev, res, n)
 
 
 def periodic_state_batch(model: WingModel, k_rot, psi_0, steps: int = 200, max_cycles: int = 60,
