@@ -76,10 +76,10 @@ def test_torque_free_rotation_conserves_momentum_and_energy():
     s = integrate(model, s0, jnp.zeros(3), jnp.zeros(3), 1.0, 4000)
 
     def world_momentum(st):
-        return rotation_matrix(st.attitude) @ (model.inertia * st.rates)
+        return rotation_matrix(st.attitude) @ (jnp.asarray(model.inertia) * st.rates)
 
     assert np.allclose(world_momentum(s), world_momentum(s0), rtol=1e-8, atol=1e-12)
-    energy = [float(jnp.sum(model.inertia * st.rates**2)) for st in (s0, s)]
+    energy = [float(jnp.sum(jnp.asarray(model.inertia) * st.rates**2)) for st in (s0, s)]
     assert math.isclose(*energy, rel_tol=1e-8)
 
 

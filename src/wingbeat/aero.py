@@ -46,7 +46,11 @@ def wing_forces(model, psi, psi_dot, phi_dot) -> WingForces:
            velocity": alpha' = -psi' in the favourable half-stroke orientation, so F_N,rot = -K |phi'| psi'.
     Eq 26: F_N = F_N,trs + F_N,rot.  Eqs 30-31 project onto lift (z) and thrust (s).
     """
-    sin_psi, cos_psi = jnp.sin(psi), jnp.cos(psi)
+    return wing_forces_trig(model, jnp.sin(psi), jnp.cos(psi), psi_dot, phi_dot)
+
+
+def wing_forces_trig(model, sin_psi, cos_psi, psi_dot, phi_dot) -> WingForces:
+    """:func:`wing_forces` from sin psi and cos psi, for callers that need them too."""
     sin_alpha, cos_alpha = jnp.abs(cos_psi), jnp.abs(sin_psi)
     dyn = phi_dot * jnp.abs(phi_dot)  # phi'^2 with the sign of phi'
     f_trs = -model.K_trs * normal_coefficient(sin_alpha, model.C_N_max) * dyn * jnp.sign(cos_psi)

@@ -24,7 +24,7 @@ class BodyState(NamedTuple):
 
 class BodyModel(NamedTuple):
     mass: float
-    inertia: jnp.ndarray  # diagonal of J_body (Eq 36)
+    inertia: tuple  # diagonal of J_body (Eq 36) [kg m^2]
     b_omega: float
     b_v: float
     g: float
@@ -32,7 +32,7 @@ class BodyModel(NamedTuple):
 
 def body_model(params: Params) -> BodyModel:
     b = params.body
-    return BodyModel(b.m_body, jnp.array([b.J_xx, b.J_yy, b.J_zz]), b.b_omega, b.b_v, params.environment.g)
+    return BodyModel(b.m_body, (b.J_xx, b.J_yy, b.J_zz), b.b_omega, b.b_v, params.environment.g)
 
 
 def rotation_matrix(q):
@@ -74,17 +74,34 @@ def _multiply(a, b):
                       w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
 
 
-def body_derivative(model: BodyModel, s: BodyState, force, torque) -> BodyState:
-    """Newton-Euler in the body frame with wing force/torque (body frame) added.
+def newton_euler(model: BodyModel, v, q, om, force, torque):
+    """Eqs 32-33 component by component: (p', v', q', omega') as tuples, from tuples of scalars.
 
     Eq 32: m (v' + omega x v) = F - m G - b_v |v| v, G = gravity (0, 0, g) seen in the body frame.
-    Eq 33: J omega' + omega x J omega = tau - b_omega omega.
+    Eq 33: J omega' + omega x J omega = tau - b_omega omega (J diagonal, Eq 36).
+    Written out so that a batch of flights runs as a few fused elementwise loops.
     """
-    rot = rotation_matrix(s.attitude)
-    gravity_body = rot.T @ jnp.array([0.0, 0.0, model.g])
-    drag = -model.b_v * jnp.linalg.norm(s.velocity) * s.velocity
-    v_dot = (force + drag) / model.mass - gravity_body - jnp.cross(s.rates, s.velocity)
-    j_omega = model.inertia * s.rates
-    omega_dot = (torque - jnp.cross(s.rates, j_omega) - model.b_omega * s.rates) / model.inertia
-    q_dot = 0.5 * _multiply(s.attitude, jnp.concatenate([jnp.zeros(1), s.rates]))
-    return BodyState(rot @ s.velocity, v_dot, q_dot, omega_dot)
+    w, x, y, z = q
+    vx, vy, vz = v
+    p, r_, s_ = om
+    jx, jy, jz = model.inertia
+    gx, gy, gz = model.g * 2 * (x * z - w * y), model.g * 2 * (y * z + w * x), model.g * (1 - 2 * (x * x + y * y))
+    drag = model.b_v * jnp.sqrt(vx * vx + vy * vy + vz * vz) / model.mass
+    v_dot = (force[0] / model.mass - drag * vx - gx - (r_ * vz - s_ * vy),
+             force[1] / model.mass - drag * vy - gy - (s_ * vx - p * vz),
+             force[2] / model.mass - drag * vz - gz - (p * vy - r_ * vx))
+    om_dot = ((torque[0] - (jz - jy) * r_ * s_ - model.b_omega * p) / jx,
+              (torque[1] - (jx - jz) * s_ * p - model.b_omega * r_) / jy,
+              (torque[2] - (jy - jx) * p * r_ - model.b_omega * s_) / jz)
+    q_dot = (0.5 * (-x * p - y * r_ - z * s_), 0.5 * (w * p + y * s_ - z * r_),
+             0.5 * (w * r_ - x * s_ + z * p), 0.5 * (w * s_ + x * r_ - y * p))
+    p_dot = ((1 - 2 * (y * y + z * z)) * vx + 2 * (x * y - w * z) * vy + 2 * (x * z + w * y) * vz,
+             2 * (x * y + w * z) * vx + (1 - 2 * (x * x + z * z)) * vy + 2 * (y * z - w * x) * vz,
+             2 * (x * z - w * y) * vx + 2 * (y * z + w * x) * vy + (1 - 2 * (x * x + y * y)) * vz)
+    return p_dot, v_dot, q_dot, om_dot
+
+
+def body_derivative(model: BodyModel, s: BodyState, force, torque) -> BodyState:
+    """:func:`newton_euler` on array-valued states: d/dt of a BodyState under body-frame force and torque."""
+    out = newton_euler(model, tuple(s.velocity), tuple(s.attitude), tuple(s.rates), tuple(force), tuple(torque))
+    return BodyState(*(jnp.stack(part) for part in out))

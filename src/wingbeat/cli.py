@@ -137,6 +137,65 @@ def calibrate(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_
                + ", ".join(f"{r:+.3%}" for r in cal.residuals))
 
 
+SCENARIO_OPTIONS = {"target_m": "--target", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang",
+                    "seed": "--seed", "duration_s": "--duration", "name": "SCENARIO"}
+
+
+def _target(text: Optional[str]):
+    if text is None:
+        return None
+    parts = text.split(",")
+    try:
+        values = tuple(float(p) for p in parts)
+    except ValueError:
+        raise InputError(f"--target: expected three numbers X,Y,Z in m, got {text!r}") from None
+    if len(values) != 3:
+        raise InputError(f"--target: expected three numbers X,Y,Z in m, got {len(values)}")
+    return values
+
+
+@app.command()
+def fly(
+    scenario: Annotated[str, typer.Argument(help="hover-takeoff, pitch-tracking, target-seek or perturbation")],
+    out: Annotated[Path, typer.Option("--out", help="folder for trajectory.nc, figure.png and summary.json")],
+    target: Annotated[Optional[str], typer.Option("--target", help="X,Y,Z target in m (hover-takeoff, target-seek)")] = None,
+    noise_pos: Annotated[float, typer.Option("--noise-pos", help="position noise, standard deviation [mm]")] = 0.0,
+    noise_ang: Annotated[float, typer.Option("--noise-ang", help="angle noise, standard deviation [deg]")] = 0.0,
+    seed: Annotated[int, typer.Option("--seed", help="noise seed")] = 0,
+    duration: Annotated[float, typer.Option("--duration", help="simulated time [s]")] = 6.0,
+    preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print the summary as JSON")] = False,
+) -> None:
+    """Fly one of the paper's Section 7 experiments; exit status 3 if the vehicle crashed."""
+    from .flight import setup as flight_setup
+    from .scenarios import SCENARIOS, make_scenario, run_and_write
+
+    if scenario not in SCENARIOS:
+        raise InputError(f"SCENARIO: unknown scenario {scenario!r} (known: {', '.join(SCENARIOS)})")
+    fields = {"name": scenario, "noise_pos_mm": noise_pos, "noise_ang_deg": noise_ang, "seed": seed,
+              "duration_s": duration}
+    if (tgt := _target(target)) is not None:
+        fields["target_m"] = tgt
+    try:
+        sc = make_scenario(**fields)
+    except InputError as exc:
+        field = str(exc).split(":", 1)[0]
+        raise InputError(f"{SCENARIO_OPTIONS.get(field, field)}:{str(exc).split(':', 1)[1]}") from None
+    p = _params(preset, config, set_)
+    _writable(out / "summary.json")
+    summary = run_and_write(p, flight_setup(p), sc, out)
+    if as_json:
+        typer.echo(json.dumps(summary))
+    else:
+        arrival = summary["arrival_time_s"]
+        typer.echo(f"{scenario}: final error {summary['final_error_m']:.4f} m, arrival "
+                   f"{'never' if arrival is None else f'{arrival:.2f} s'}, max |roll| {summary['max_abs_roll_deg']:.2f} deg, "
+                   f"max |pitch| {summary['max_abs_pitch_deg']:.2f} deg; wrote {out}/trajectory.nc, figure.png, summary.json")
+    if summary["crashed"]:
+        typer.echo(f"wingbeat: crashed: {summary['crash_reason']}", err=True)
+        raise typer.Exit(3)
+
+
 @app.command()
 def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")] = Path("results")) -> None:
     """The paper reproduction: figures, force map and report.md under OUT."""

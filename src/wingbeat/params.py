@@ -35,7 +35,7 @@ class Environment(Section):
 
 
 class Stroke(Section):
-    phi_0_deg: float = _unit("deg", "stroke amplitude phi_0 (Eq 22)", default=60.0, gt=0, le=90)
+    phi_0_deg: float = _unit("deg", "stroke amplitude phi_0 (Eq 22); 0 holds the wings still", default=60.0, ge=0, le=90)
     frequency_hz: float = _unit("Hz", "flapping frequency, omega / 2 pi (Eq 22)", default=25.0, gt=0)
 
 
@@ -98,6 +98,67 @@ class Body(Section):
     J_zz: float = _unit("kg m^2", "body inertia about z (Eq 36)", default=3e-5, gt=0)
     b_omega: float = _unit("N m s", "passive rotational damping of the body (Table 2)", default=3e-3, ge=0)
     b_v: float = _unit("N s^2/m^2", "quadratic translational drag of the body (Table 2)", default=1e-2, ge=0)
+    H_0: float = _unit("m", "height of each wing's CoP above the CoM at psi = 0 (Table 2)", default=2.89e-2)
+    R_0: float = _unit("m", "lateral distance of each wing's CoP from the CoM at phi = 0 (Table 2)", default=6.35e-2, gt=0)
+    U_0: float = _unit("m", "forward distance of each wing's CoP from the CoM at phi = 0 (Table 2)", default=5.8e-3)
+    W_body: float = _unit("m", "body width at the wing roots (Table 2)", default=1.16e-2, gt=0)
+
+    @model_validator(mode="after")
+    def _check_span(self) -> Body:
+        if self.R_0 <= self.W_body / 2:
+            raise ValueError("R_0 must exceed W_body / 2: the CoP lies outboard of the wing root")
+        return self
+
+
+class Controller(Section):
+    """Section 6 and Table 3.  Values the paper does not print are chosen (docs/reproduction.md)."""
+
+    rate_hz: float = _unit("Hz", "control rate: 4 commands per 25 Hz stroke (Section 6)", default=100.0, gt=0)
+    average_cycles: int = _unit("1", "the controller acts on means over this many stroke cycles (not printed)", default=1, ge=1, le=50)
+    # pitch (Section 6.1): beta = -(Kp e + Ki int e), e = pitch_ref - pitch, angles in rad
+    pitch_Kp: float = _unit("1", "PI pitch controller, proportional (Table 3)", default=10.0, ge=0)
+    pitch_Ki: float = _unit("1/s", "PI pitch controller, integral (Table 3)", default=0.1, ge=0)
+    beta_max_deg: float = _unit("deg", "stroke-bias saturation (Section 6.1)", default=15.0, gt=0, le=30)
+    beta_crossover: float = _unit("rad/s", "stroke-bias filter crossover (not printed)", default=40.0, gt=0)
+    # lift (Section 6.2): k_rot = k_nominal - k_unit * u
+    V_V: float = _unit("m/s", "reference vertical speed (Section 6.2)", default=1.0, gt=0)
+    vz_Kp: float = _unit("1", "proportional vertical-velocity controller (Table 3)", default=25.0, ge=0)
+    z_Kp: float = _unit("1", "PID vertical position controller, proportional (Table 3)", default=100.0, ge=0)
+    z_Ki: float = _unit("1", "PID vertical position controller, integral (Table 3)", default=1.0, ge=0)
+    z_Kd: float = _unit("1", "PID vertical position controller, derivative (Table 3)", default=5.0, ge=0)
+    k_unit: float = _unit("N m/rad", "stiffness per unit of lift-controller output (not printed)", default=2e-4, gt=0)
+    k_nominal: float = _unit("N m/rad", "nominal joint stiffness (Section 6.2)", default=3.7e-3, gt=0)
+    k_min: float = _unit("N m/rad", "lowest joint stiffness (Section 6.2)", default=1.4e-3, gt=0)
+    k_max: float = _unit("N m/rad", "highest joint stiffness (Section 6.2)", default=1.11e-2, gt=0)
+    k_crossover: float = _unit("rad/s", "stiffness filter crossover (not printed)", default=40.0, gt=0)
+    # thrust (Section 6.3): psi_0 = -psi0_unit * u (same sign) or +-steer (opposite signs)
+    V_H: float = _unit("m/s", "reference horizontal speed (Section 6.3)", default=1.0, gt=0)
+    steer_Kp: float = _unit("deg/deg", "proportional steering controller (Table 3)", default=75.0, ge=0)
+    steer_min_deg: float = _unit("deg", "steer while the deviation angle exceeds this (Section 6.3)", default=2.0, ge=0, lt=90)
+    steer_release_deg: float = _unit("deg", "stop steering once the deviation is below this (not printed)", default=1.0, ge=0, lt=90)
+    vh_Kp: float = _unit("1", "proportional horizontal-velocity controller (Table 3)", default=25.0, ge=0)
+    h_Kp: float = _unit("1", "PID horizontal position controller, proportional (Table 3)", default=500.0, ge=0)
+    h_Ki: float = _unit("1", "PID horizontal position controller, integral (Table 3)", default=1.0, ge=0)
+    h_Kd: float = _unit("1", "PID horizontal position controller, derivative (Table 3)", default=100.0, ge=0)
+    psi0_unit_deg: float = _unit("deg", "set point per unit of horizontal-controller output (not printed)", default=1.0, gt=0)
+    psi0_max_deg: float = _unit("deg", "set-point limit (Section 6.3)", default=15.0, gt=0, lt=90)
+    psi0_crossover: float = _unit("rad/s", "set-point filter crossover (not printed)", default=40.0, gt=0)
+    eta: float = _unit("1/rad", "roll attenuation gain of Eq 38", default=100.0, ge=0)
+    # hybrid switching (Sections 6.2-6.3), shared by the vertical and horizontal controllers
+    slow_radius: float = _unit("m", "reference speed falls linearly to 0 within this distance", default=0.1, gt=0)
+    hold_error: float = _unit("m", "switch to position control below this error (Section 6.2)", default=0.01, gt=0)
+    hold_speed: float = _unit("m/s", "and below this speed (Section 6.2)", default=0.1, gt=0)
+    release_error: float = _unit("m", "return to velocity control above this error (not printed)", default=0.1, gt=0)
+    steer_radius: float = _unit("m", "no steering within this horizontal distance of the target (not printed)", default=0.6, ge=0)
+    crash_tilt_deg: float = _unit("deg", "a flight has crashed once the body tilts further", default=60.0, gt=0, le=180)
+
+    @model_validator(mode="after")
+    def _check_ranges(self) -> Controller:
+        if not self.k_min <= self.k_nominal <= self.k_max:
+            raise ValueError("need k_min <= k_nominal <= k_max")
+        if self.hold_error >= self.release_error:
+            raise ValueError("hold_error must be below release_error")
+        return self
 
 
 class Numerics(Section):
@@ -115,6 +176,7 @@ class Params(Section):
     wing: Wing = Wing()
     joint: Joint = Joint()
     body: Body = Body()
+    controller: Controller = Controller()
     numerics: Numerics = Numerics()
 
     @property

@@ -101,3 +101,56 @@ def forcemap_figures(ds: xr.Dataset, out_dir: Path, k_star: float = 1.4e-3) -> l
         ax.legend(fontsize=8)
     paths.append(_save(fig, out_dir / "fig10_sections.png"))
     return paths
+
+
+FLIGHT_TITLES = {"hover-takeoff": "Takeoff and hovering (Fig 13)", "pitch-tracking": "Pitch tracking (Fig 14)",
+                 "target-seek": "Three-dimensional target seeking (Figs 15-16)",
+                 "perturbation": "Perturbation recovery (Fig 17)"}
+
+
+def flight_figure(ds: xr.Dataset, path: Path, title: str | None = None) -> Path:
+    """The eight panels (a-h) of the paper's Figs 13-17 from a trajectory.nc dataset."""
+    import json
+
+    scenario = json.loads(ds.attrs["scenario"])["name"]
+    t = ds.time.values
+    pos, tgt, ang = ds.position, ds.target, ds.angles_deg
+    fig, ax = plt.subplots(4, 2, figsize=(11, 11), sharex=True)
+    ax = ax.ravel()
+    for i, (name, style) in enumerate((("X", "C0"), ("Y", "C1"))):
+        ax[0].plot(t, pos[:, i], style, label=name)
+        ax[0].plot(t, tgt[:, i], style + "--", lw=0.8)
+    ax[0].set_ylabel("a  X, Y [m]")
+    ax[1].plot(t, pos[:, 2], "C2", label="Z")
+    ax[1].plot(t, tgt[:, 2], "C2--", lw=0.8, label="reference")
+    ax[1].set_ylabel("b  Z [m]")
+    ax[2].plot(t, ang[:, 1], "C0", label="pitch")
+    ax[2].plot(t, ds.pitch_ref_deg, "k--", lw=0.8, label="pitch reference")
+    if scenario in ("target-seek", "perturbation"):  # Figs 15-17: c pitch and roll, d yaw
+        ax[2].plot(t, ang[:, 0], "C3", label="roll")
+        ax[3].plot(t, ang[:, 2], "C1", label="yaw")
+        ax[2].set_ylabel("c  pitch, roll [deg]")
+        ax[3].set_ylabel("d  yaw [deg]")
+    else:  # Figs 13-14: c pitch, d yaw and roll
+        ax[3].plot(t, ang[:, 2], "C1", label="yaw")
+        ax[3].plot(t, ang[:, 0], "C3", label="roll")
+        ax[2].set_ylabel("c  pitch [deg]")
+        ax[3].set_ylabel("d  yaw, roll [deg]")
+    ax[4].plot(t, ds.beta_deg, "C4")
+    ax[4].set_ylabel("e  stroke bias beta [deg]")
+    ax[5].plot(t, ds.k_rot[:, 0] * 1e3, "C0", label="left")
+    ax[5].plot(t, ds.k_rot[:, 1] * 1e3, "C1--", label="right")
+    ax[5].set_ylabel("f  k_rot [1e-3 N m/rad]")
+    ax[6].plot(t, ds.psi0_deg[:, 0], "C0")
+    ax[6].set_ylabel("g  psi_0 left [deg]")
+    ax[7].plot(t, ds.psi0_deg[:, 1], "C1")
+    ax[7].set_ylabel("h  psi_0 right [deg]")
+    for a in ax:
+        a.grid(alpha=0.3)
+        if a.get_legend_handles_labels()[0]:
+            a.legend(fontsize=8, loc="best")
+    for a in ax[6:]:
+        a.set_xlabel("time [s]")
+    fig.suptitle(title or FLIGHT_TITLES.get(scenario, scenario))
+    fig.tight_layout()
+    return _save(fig, path)

@@ -60,7 +60,7 @@ def wing_model(params: Params) -> WingModel:
     )
 
 
-RK4_STABLE_STEP = 2.0  # |h lambda| kept below this; RK4's stability region reaches 2.785 on the real axis
+RK4_STABLE_STEP = 2.5  # |h lambda| kept below this; RK4's stability region reaches 2.785 on the real axis
 
 
 def stable_steps(model: WingModel, k_max: float, requested: int) -> int:

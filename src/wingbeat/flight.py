@@ -1,0 +1,303 @@
+"""Closed-loop flight: the vehicle of Section 5 under the controller of Section 6 (Section 7).
+
+One ``lax.scan`` runs the 100 Hz control ticks; inside each, the command is held while a second
+scan integrates the whole vehicle (body, both wing pitches, actuator lags) with fixed-step RK4.
+The step divides the control period and the stroke cycle, and is the wing model's stable step
+(``wing.stable_steps``) unless ``numerics.steps_per_cycle`` asks for more.  Everything is a pure
+function of arrays, so flights batch with ``vmap`` (see :func:`simulate_batch`).
+
+A flight starts hovering at rest at ``start`` facing +x, trimmed: both joints at the stiffness
+whose lift carries the weight, the stroke bias that cancels the mean pitch moment, the wings in
+their periodic pitch motion, and the controller's integrators holding that trim.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+from jax import lax
+from scipy.optimize import brentq, root
+
+from .body import BodyState, euler_zxy, quaternion_zxy, rotation_matrix
+from .controller import (ControllerModel, ControllerState, Measurement, Reference, controller_model,
+                         initial_state, samples_per_cycle, step as control_step)
+from .errors import InputError
+from .params import Params
+from .vehicle import Command, VehicleModel, VehicleState, flatten, mean_wrench_at_trim, rk4_step, unflatten, vehicle_model
+from .wing import cycle_history_jit, periodic_state_jit, stable_steps, wing_model
+
+CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
+
+
+class Setup(NamedTuple):
+    vehicle: VehicleModel
+    controller: ControllerModel
+    steps_per_tick: int
+    samples: int          # control samples per stroke cycle
+    window: int           # control samples the measurements are averaged over
+    trim: "Trim | None"
+    crash_cos_tilt: float
+
+
+class Trim(NamedTuple):
+    """The hover trim and the periodic hovering state at the origin (phase 0 of a stroke)."""
+
+    k_rot: float       # both joints [N m/rad]
+    beta: float        # stroke bias [rad]
+    psi_0: float       # both set points [rad]: cancels the mean surge force of a biased stroke
+    state: VehicleState
+    residual: float    # largest mean heave or surge acceleration [m/s^2] or pitch rate [rad/s] left
+
+
+class Inputs(NamedTuple):
+    """Per control tick (leading axis): what the controller is asked and the noise it sees."""
+
+    target: jnp.ndarray     # (n, 3) [m]
+    pitch_ref: jnp.ndarray  # (n,) [rad]
+    noise: jnp.ndarray      # (n, 6): position [m], then (roll, pitch, yaw) [rad]
+
+
+class Impulse(NamedTuple):
+    """An external force and torque (body frame) held from ``start`` for ``duration`` (Section 7.5)."""
+
+    start: jnp.ndarray
+    duration: jnp.ndarray
+    force: jnp.ndarray   # (3,) [N]
+    torque: jnp.ndarray  # (3,) [N m]
+
+
+NO_IMPULSE = Impulse(jnp.zeros(()), jnp.zeros(()), jnp.zeros(3), jnp.zeros(3))
+
+
+class Samples(NamedTuple):
+    """Per RK4 step of an open-loop run."""
+
+    position: jnp.ndarray
+    velocity: jnp.ndarray  # world frame
+    angles: jnp.ndarray    # roll, pitch, yaw
+    rates: jnp.ndarray
+
+
+def _open_loop(vm: VehicleModel, state: VehicleState, command: Command, h, n: int):
+    def substep(st, i):
+        b = unflatten(st).body
+        sample = Samples(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)), b.rates)
+        return rk4_step(vm, i * h, st, h, command), sample
+
+    end, samples = lax.scan(substep, flatten(state), jnp.arange(n))
+    return unflatten(end), samples
+
+
+_open_loop_jit = jax.jit(_open_loop, static_argnames=("n",))
+
+
+def open_loop(s: Setup, state: VehicleState, command: Command, cycles: int) -> tuple[VehicleState, Samples]:
+    """Whole stroke cycles from t = 0 with the actuators commanded to ``command`` and no controller."""
+    n = cycles * s.samples * s.steps_per_tick
+    return _open_loop_jit(s.vehicle, state, command, s.controller.dt / s.steps_per_tick, n=n)
+
+
+def _wing_trim(params: Params, steps: int):
+    """Wings alone: the stiffness whose mean lift carries the weight, the bias that zeroes the mean pitch moment."""
+    c, n = params.controller, params.numerics
+    vm, wm = vehicle_model(params), wing_model(params)
+
+    def periodic(k):
+        return periodic_state_jit(wm, k, 0.0, steps=steps, max_cycles=n.max_cycles, tol=n.periodic_tol)
+
+    def excess_lift(k):
+        return 2 * float(periodic(k).mean_lift) - params.weight
+
+    lift_min, lift_max = excess_lift(c.k_max), excess_lift(c.k_min)
+    if not (lift_min <= 0 <= lift_max):
+        raise InputError(
+            f"controller: cannot hover: two wings lift {(lift_min + params.weight) / params.weight:.3f} to "
+            f"{(lift_max + params.weight) / params.weight:.3f} body weights over k_rot in "
+            f"[controller.k_min, controller.k_max] = [{c.k_min}, {c.k_max}]")
+    k_trim = brentq(excess_lift, c.k_min, c.k_max, xtol=1e-12, rtol=1e-12)
+    state = periodic(k_trim).state
+    _, phi, psi, _, f = cycle_history_jit(wm, k_trim, 0.0, state, steps=steps)
+    def pitch_moment(beta):
+        return float(mean_wrench_at_trim(vm, phi + beta, psi, f.lift, f.thrust)[1][1])
+
+    b_max = math.radians(c.beta_max_deg)
+    if pitch_moment(-b_max) * pitch_moment(b_max) > 0:
+        raise InputError(f"controller.beta_max_deg: no stroke bias within +-{c.beta_max_deg} deg trims the pitch moment")
+    return k_trim, brentq(pitch_moment, -b_max, b_max, xtol=1e-12), state
+
+
+def _periodic_hover(s: Setup, command: Command, wing_state, passes: int = 5):
+    """Periodic hovering at the origin under ``command``.
+
+    The wing beat shakes the body at 25 Hz, so a body at rest at a stroke reversal would drift.
+    Each pass runs one open-loop cycle and starts the next from where it ended, shifted so that the
+    cycle means of position, world velocity and attitude are zero (the rates, being damped, settle
+    by themselves).  Returns the state and what still drifts over the last cycle: the mean world
+    acceleration and the mean rates of (roll, pitch, yaw).
+    """
+    q = jnp.array([1.0, 0.0, 0.0, 0.0])
+    body = BodyState(jnp.zeros(3), jnp.zeros(3), q, jnp.zeros(3))
+    state = VehicleState(body, wing_state[0] * jnp.ones(2), wing_state[1] * jnp.ones(2), command.k_rot,
+                         command.psi_0, command.beta)
+    period = s.samples * s.controller.dt
+    for _ in range(passes):
+        end, smp = open_loop(s, state, command, 1)
+        rot = rotation_matrix(end.body.attitude)
+        angles = jnp.stack(euler_zxy(end.body.attitude))
+        drift = jnp.concatenate([(rot @ end.body.velocity - smp.velocity[0]) / period,
+                                 (angles - smp.angles[0]) / period])
+        q = quaternion_zxy(*(angles - smp.angles.mean(axis=0)))
+        velocity = rotation_matrix(q).T @ (rot @ end.body.velocity - smp.velocity.mean(axis=0))
+        body = BodyState(end.body.position - smp.position.mean(axis=0), velocity, q, end.body.rates)
+        state = end._replace(body=body)
+    return state, drift
+
+
+def hover_trim(s: Setup, params: Params) -> Trim:
+    """Stiffness, stroke bias and common set point with zero mean heave, surge and pitch acceleration.
+
+    Starts from the wings-alone trim and corrects it on the whole vehicle, whose 25 Hz shaking
+    rectifies part of the large in-stroke forces into the means (scipy ``root``).
+    """
+    steps = s.samples * s.steps_per_tick
+    k0, beta0, wing_state = _wing_trim(params, steps)
+    scale = np.array([1e-3, 1.0, 1.0])
+
+    def command(x):
+        k, beta, psi0 = x * scale
+        return Command(k * jnp.ones(2), psi0 * jnp.ones(2), jnp.asarray(beta))
+
+    def residual(x):
+        _, drift = _periodic_hover(s, command(x), wing_state)
+        return np.asarray(drift)[[2, 0, 4]]
+
+    sol = root(residual, np.array([k0, beta0, 0.0]) / scale, method="hybr", options={"xtol": 1e-10})
+    k, beta, psi0 = sol.x * scale
+    c = params.controller
+    if not (sol.success and c.k_min <= k <= c.k_max and abs(beta) <= math.radians(c.beta_max_deg)
+            and abs(psi0) <= math.radians(c.psi0_max_deg)):
+        raise InputError(f"controller: no hover trim within the actuator limits (found k_rot={k:.4g}, "
+                         f"beta={math.degrees(beta):.3g} deg, psi_0={math.degrees(psi0):.3g} deg: {sol.message})")
+    state, _ = _periodic_hover(s, command(sol.x), wing_state)
+    return Trim(float(k), float(beta), float(psi0), state, float(np.abs(residual(sol.x)).max()))
+
+
+def setup(params: Params) -> Setup:
+    """Models, step and hover trim for flights with these parameters (the trim takes about a second)."""
+    vm = vehicle_model(params)
+    samples = samples_per_cycle(params)
+    steps_cycle = stable_steps(vm.wing, params.controller.k_max, params.numerics.steps_per_cycle)
+    steps_per_tick = math.ceil(steps_cycle / (params.controller.rate_hz / params.stroke.frequency_hz))
+    untrimmed = Setup(vm, controller_model(params), steps_per_tick, samples, samples * params.controller.average_cycles, None,
+                      math.cos(math.radians(params.controller.crash_tilt_deg)))
+    return untrimmed._replace(trim=hover_trim(untrimmed, params))
+
+
+def hover_command(s: Setup) -> Command:
+    t = s.trim
+    return Command(t.k_rot * jnp.ones(2), t.psi_0 * jnp.ones(2), jnp.asarray(t.beta))
+
+
+def initial_states(s: Setup, start) -> tuple[VehicleState, ControllerState]:
+    """Hovering trimmed at ``start`` facing +x, the controller's integrators holding the trim."""
+    t = s.trim
+    body = t.state.body._replace(position=t.state.body.position + jnp.asarray(start, float))
+    return t.state._replace(body=body), initial_state(s.controller, start, t.beta, t.k_rot, t.psi_0, s.window)
+
+
+def measure(state: VehicleState, noise) -> Measurement:
+    """What the controller sees: position and ZXY angles, each with its noise sample added."""
+    return Measurement(state.body.position + noise[:3], jnp.stack(euler_zxy(state.body.attitude)) + noise[3:])
+
+
+class Record(NamedTuple):
+    """One sample per control tick, taken when the command is issued."""
+
+    position: jnp.ndarray
+    velocity: jnp.ndarray   # world frame
+    angles: jnp.ndarray     # roll, pitch, yaw
+    rates: jnp.ndarray      # body frame
+    beta: jnp.ndarray
+    k_rot: jnp.ndarray      # (2,) as applied (after the actuator lag)
+    psi_0: jnp.ndarray      # (2,)
+    command_k_rot: jnp.ndarray
+    command_psi_0: jnp.ndarray
+    command_beta: jnp.ndarray
+    measured_position: jnp.ndarray
+    measured_angles: jnp.ndarray
+    estimated_velocity: jnp.ndarray
+    deviation: jnp.ndarray
+    steering: jnp.ndarray
+    z_hold: jnp.ndarray
+    h_hold: jnp.ndarray
+    gamma: jnp.ndarray
+    crash: jnp.ndarray      # CRASH_* code, sticky
+
+
+def _simulate(vm: VehicleModel, cm: ControllerModel, crash_cos_tilt, vehicle: VehicleState,
+              control: ControllerState, inputs: Inputs, impulse: Impulse, steps_per_tick: int) -> Record:
+    dt = cm.dt
+    h = dt / steps_per_tick
+
+    def crash_code(state: VehicleState):
+        finite = jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in jax.tree_util.tree_leaves(state)]))
+        up = rotation_matrix(state.body.attitude)[2, 2]  # cos of the tilt of the body z axis
+        return jnp.where(~finite, CRASH_DIVERGED, jnp.where(up < crash_cos_tilt, CRASH_TILT, CRASH_NONE))
+
+    def tick(carry, xs):
+        state, ctrl, crash = carry
+        index, target, pitch_ref, noise = xs
+        m = measure(state, noise)
+        ctrl, cmd, diag = control_step(cm, ctrl, m, Reference(target, pitch_ref))
+        t0 = index * dt
+
+        def substep(st, i):
+            t = t0 + i * h
+            overlap = jnp.clip(jnp.minimum(t + h, impulse.start + impulse.duration)
+                               - jnp.maximum(t, impulse.start), 0.0, h) / h  # exact impulse per step
+            return rk4_step(vm, t, st, h, cmd, tuple(overlap * impulse.force), tuple(overlap * impulse.torque)), None
+
+        new, _ = lax.scan(substep, flatten(state), jnp.arange(steps_per_tick))
+        new = unflatten(new)
+        b = state.body
+        rec = Record(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)),
+                     b.rates, state.beta, state.k_rot, state.psi_0, cmd.k_rot, cmd.psi_0, cmd.beta,
+                     m.position, m.angles, diag.velocity, diag.deviation, diag.steering, diag.z_hold,
+                     diag.h_hold, diag.gamma, crash)
+        crash = jnp.where(crash == CRASH_NONE, crash_code(new), crash)
+        new = jax.tree_util.tree_map(lambda a, b_: jnp.where(crash == CRASH_NONE, a, b_), new, state)
+        return (new, ctrl, crash), rec
+
+    n = inputs.pitch_ref.shape[0]
+    xs = (jnp.arange(n, dtype=float), inputs.target, inputs.pitch_ref, inputs.noise)
+    _, records = lax.scan(tick, (vehicle, control, jnp.asarray(CRASH_NONE)), xs)
+    return records
+
+
+_simulate_jit = jax.jit(_simulate, static_argnames=("steps_per_tick",))
+def _simulate_batch(vm, cm, crash_cos_tilt, vehicle, control, inputs, impulse, steps_per_tick: int) -> Record:
+    def one(v, c, i, imp):
+        return _simulate(vm, cm, crash_cos_tilt, v, c, i, imp, steps_per_tick)
+
+    return jax.vmap(one)(vehicle, control, inputs, impulse)
+
+
+_simulate_batch_jit = jax.jit(_simulate_batch, static_argnames=("steps_per_tick",))
+
+
+def simulate(s: Setup, vehicle: VehicleState, control: ControllerState, inputs: Inputs,
+             impulse: Impulse = NO_IMPULSE) -> Record:
+    """Run one flight (compiled); one Record per control tick.  After a crash the state is frozen."""
+    return _simulate_jit(s.vehicle, s.controller, s.crash_cos_tilt, vehicle, control, inputs, impulse,
+                         steps_per_tick=s.steps_per_tick)
+
+
+def simulate_batch(s: Setup, vehicle: VehicleState, control: ControllerState, inputs: Inputs,
+                   impulse: Impulse) -> Record:
+    """:func:`simulate` over a leading batch axis of every state, input and impulse (vmap)."""
+    return _simulate_batch_jit(s.vehicle, s.controller, s.crash_cos_tilt, vehicle, control, inputs, impulse,
+                               steps_per_tick=s.steps_per_tick)

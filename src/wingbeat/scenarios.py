@@ -1,0 +1,280 @@
+"""The flight experiments of Section 7 as data: scenarios, their inputs, summaries and datasets.
+
+A scenario fixes what happens when (targets, pitch references, an impulse) and what the
+controller's sensors add (white noise with a seed).  ``fly`` runs one; ``fly_batch`` runs many
+that differ only in noise seed, noise levels or impulse, batched with vmap.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Literal
+
+import numpy as np
+import xarray as xr
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+
+from . import __version__
+from .errors import InputError
+from .flight import CRASH_DIVERGED, CRASH_TILT, Impulse, Inputs, Record, Setup, initial_states, simulate, simulate_batch
+from .params import Params
+
+SCENARIOS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation")
+DEFAULT_TARGET = {"hover-takeoff": (0.0, 0.0, 1.0), "pitch-tracking": (0.0, 0.0, 0.0),
+                  "target-seek": (1.0, 1.0, 1.0), "perturbation": (0.0, 0.0, 0.0)}
+PITCH_STEPS = ((1.0, 2.0), (2.0, 4.0), (3.0, 2.0), (4.0, -2.0), (5.0, 0.0))  # (time s, pitch deg)
+# Section 7.5: a 7 ms blow from the right-front (body frame: pushing back and to the left), with a
+# torque that jumps roll, pitch and yaw by about 2 deg each.
+IMPULSE_FORCE = (-0.1414, 0.1414, 0.0)
+IMPULSE_TORQUE = (-0.0173, -0.0173, 0.0173)
+ARRIVAL_RADIUS = 0.05     # m, arrival_time_s
+REORIENT_TOLERANCE = 2.0  # deg, reorient_time_s
+SETTLE_AFTER_STEP = 0.3   # s, pitch_rms_error_deg ignores this much after each reference step
+
+
+class Scenario(BaseModel):
+    """One flight experiment.  Times in s, positions in m, noise in mm and deg (standard deviations)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: Literal["hover-takeoff", "pitch-tracking", "target-seek", "perturbation"]
+    duration_s: float = Field(6.0, gt=0, le=600)
+    event_time_s: float = Field(1.0, ge=0)
+    target_m: tuple[float, float, float] | None = None
+    pitch_steps: tuple[tuple[float, float], ...] | None = None
+    noise_pos_mm: float = Field(0.0, ge=0, le=1000)
+    noise_ang_deg: float = Field(0.0, ge=0, le=90)
+    seed: int = Field(0, ge=0)
+    impulse_force_N: tuple[float, float, float] = IMPULSE_FORCE
+    impulse_torque_Nm: tuple[float, float, float] = IMPULSE_TORQUE
+    impulse_duration_s: float = Field(7e-3, ge=0, le=1)
+
+    @field_validator("target_m")
+    @classmethod
+    def _near(cls, v):
+        if v is not None and (not all(map(math.isfinite, v)) or math.dist(v, (0, 0, 0)) > 100):
+            raise ValueError("target must be finite and within 100 m of the start")
+        return v
+
+    @model_validator(mode="after")
+    def _defaults(self) -> Scenario:
+        values = [self.duration_s, self.event_time_s, *self.impulse_force_N, *self.impulse_torque_Nm]
+        if not all(map(math.isfinite, values)):
+            raise ValueError("times, forces and torques must be finite")
+        if self.target_m is None:
+            object.__setattr__(self, "target_m", DEFAULT_TARGET[self.name])
+        if self.pitch_steps is None:
+            object.__setattr__(self, "pitch_steps", PITCH_STEPS if self.name == "pitch-tracking" else ())
+        for _, pitch in self.pitch_steps:
+            if abs(pitch) > 30:
+                raise ValueError("pitch references must stay within +-30 deg")
+        return self
+
+    @property
+    def has_impulse(self) -> bool:
+        return self.name == "perturbation"
+
+
+def make_scenario(**fields) -> Scenario:
+    """A validated :class:`Scenario`; a bad field is an InputError naming it and its rule."""
+    try:
+        return Scenario(**fields)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"]) or "scenario"
+        raise InputError(f"{loc}: {err['msg'].removeprefix('Value error, ')} (got {err.get('input')!r})") from None
+
+
+def ticks(setup: Setup, scenario: Scenario) -> int:
+    """Control ticks recorded: t = 0, dt, ..., duration (the last one ends the flight)."""
+    return round(scenario.duration_s / setup.controller.dt) + 1
+
+
+def times(setup: Setup, scenario: Scenario) -> np.ndarray:
+    return np.arange(ticks(setup, scenario)) * setup.controller.dt
+
+
+def references(setup: Setup, scenario: Scenario) -> tuple[np.ndarray, np.ndarray]:
+    """Target position (n, 3) and pitch reference (n,) at each tick: the start until the event."""
+    t = times(setup, scenario)
+    target = np.zeros((len(t), 3))
+    if scenario.name in ("hover-takeoff", "target-seek"):
+        target[t >= scenario.event_time_s - 1e-12] = scenario.target_m
+    else:
+        target[:] = scenario.target_m
+    pitch = np.zeros(len(t))
+    for start, value in sorted(scenario.pitch_steps):
+        pitch[t >= start - 1e-12] = math.radians(value)
+    return target, pitch
+
+
+def noise(setup: Setup, scenario: Scenario) -> np.ndarray:
+    """White measurement noise, (n, 6): position [m] then angles [rad]; a pure function of the seed."""
+    rng = np.random.default_rng(scenario.seed)
+    draw = rng.standard_normal((ticks(setup, scenario), 6))
+    return draw * np.array([scenario.noise_pos_mm * 1e-3] * 3 + [math.radians(scenario.noise_ang_deg)] * 3)
+
+
+def impulse(scenario: Scenario) -> Impulse:
+    on = scenario.has_impulse
+    return Impulse(np.asarray(scenario.event_time_s if on else 0.0), np.asarray(scenario.impulse_duration_s if on else 0.0),
+                   np.asarray(scenario.impulse_force_N if on else (0.0,) * 3),
+                   np.asarray(scenario.impulse_torque_Nm if on else (0.0,) * 3))
+
+
+def flight_inputs(setup: Setup, scenario: Scenario) -> Inputs:
+    target, pitch = references(setup, scenario)
+    return Inputs(target, pitch, noise(setup, scenario))
+
+
+def fly(setup: Setup, scenario: Scenario) -> tuple[Record, float]:
+    """One flight: its records (numpy) and the wall time of the simulation."""
+    vehicle, control = initial_states(setup, (0.0, 0.0, 0.0))
+    start = time.perf_counter()
+    rec = simulate(setup, vehicle, control, flight_inputs(setup, scenario), impulse(scenario))
+    rec = Record(*(np.asarray(a) for a in rec))
+    return rec, time.perf_counter() - start
+
+
+def fly_batch(setup: Setup, scenarios: list[Scenario]) -> Record:
+    """Many flights of one length and kind in one vmap call; records get a leading flight axis."""
+    import jax
+
+    vehicle, control = initial_states(setup, (0.0, 0.0, 0.0))
+    n = len(scenarios)
+    stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
+    batched = lambda tree: jax.tree_util.tree_map(lambda a: np.broadcast_to(a, (n, *np.shape(a))), tree)  # noqa: E731
+    inputs = stack([flight_inputs(setup, sc) for sc in scenarios])
+    impulses = stack([impulse(sc) for sc in scenarios])
+    rec = simulate_batch(setup, batched(vehicle), batched(control), inputs, impulses)
+    return Record(*(np.asarray(a) for a in rec))
+
+
+# --------------------------------------------------------------------------- summaries
+
+
+def _arrival_time(t, error, radius=ARRIVAL_RADIUS):
+    """First time after which ``error`` stays below ``radius``; None if it ends above it."""
+    outside = np.flatnonzero(~(error < radius))
+    if len(outside) == 0:
+        return float(t[0])
+    if outside[-1] == len(t) - 1:
+        return None
+    return float(t[outside[-1] + 1])
+
+
+def _crash(t, rec: Record):
+    hit = np.flatnonzero(rec.crash != 0)
+    if len(hit) == 0:
+        return None, None
+    i = int(hit[0])
+    kind = "tilted past controller.crash_tilt_deg" if rec.crash[i] == CRASH_TILT else "simulation diverged (non-finite state)"
+    last = max(i - 1, 0)
+    state = (f"position {np.round(rec.position[last], 4).tolist()} m, angles "
+             f"{np.round(np.degrees(rec.angles[last]), 2).tolist()} deg (roll, pitch, yaw)")
+    return float(t[last]), f"{kind} between t = {t[last]:.2f} and {t[i]:.2f} s; last state at {t[last]:.2f} s: {state}"
+
+
+def summarize(setup: Setup, scenario: Scenario, rec: Record, wall_time: float) -> dict:
+    """The numbers of one flight (summary.json)."""
+    t = times(setup, scenario)
+    target = np.asarray(scenario.target_m)
+    error = np.linalg.norm(rec.position - target, axis=-1)
+    crash_time, crash_reason = _crash(t, rec)
+    out = {
+        "scenario": scenario.name,
+        "sim_time_s": scenario.duration_s,
+        "wall_time_s": wall_time,
+        "target_m": target.tolist(),
+        "final_position_m": rec.position[-1].tolist(),
+        "final_error_m": float(error[-1]),
+        "arrival_time_s": _arrival_time(t, error),
+        "max_abs_roll_deg": float(np.degrees(np.abs(rec.angles[:, 0]).max())),
+        "max_abs_pitch_deg": float(np.degrees(np.abs(rec.angles[:, 1]).max())),
+        "final_roll_deg": float(np.degrees(rec.angles[-1, 0])),
+        "crashed": crash_reason is not None,
+        "crash_reason": crash_reason,
+        "crash_time_s": crash_time,
+        "noise_pos_mm": scenario.noise_pos_mm,
+        "noise_ang_deg": scenario.noise_ang_deg,
+        "seed": scenario.seed,
+        "step_s": setup.controller.dt / setup.steps_per_tick,
+        "steps_per_cycle": setup.steps_per_tick * setup.samples,
+    }
+    if scenario.name == "target-seek":
+        after = t >= scenario.event_time_s
+        bearing = np.arctan2(target[1] - rec.position[:, 1], target[0] - rec.position[:, 0])
+        off = np.degrees(np.abs(np.angle(np.exp(1j * (bearing - rec.angles[:, 2])))))
+        hit = np.flatnonzero(after & (off <= REORIENT_TOLERANCE))
+        out["reorient_time_s"] = float(t[hit[0]]) if len(hit) else None
+    if scenario.name == "pitch-tracking":
+        _, pitch_ref = references(setup, scenario)
+        starts = [s for s, _ in scenario.pitch_steps]
+        settled = np.ones(len(t), bool)
+        for s in starts:
+            settled &= ~((t >= s) & (t < s + SETTLE_AFTER_STEP))
+        settled &= t >= min(starts, default=0.0)
+        err = np.degrees(rec.angles[settled, 1] - pitch_ref[settled])
+        out["pitch_rms_error_deg"] = float(np.sqrt(np.mean(err**2))) if err.size else None
+        out["max_position_error_m"] = float(error.max())
+    if scenario.name == "hover-takeoff":
+        late = t >= scenario.event_time_s + 3.0
+        out["late_max_altitude_error_m"] = float(np.abs(rec.position[late, 2] - target[2]).max()) if late.any() else None
+        out["late_max_horizontal_drift_m"] = (float(np.linalg.norm(rec.position[late, :2], axis=-1).max())
+                                              if late.any() else None)
+    return out
+
+
+def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record) -> xr.Dataset:
+    """trajectory.nc: one sample per control tick, SI units, angles in degrees where the name says."""
+    t = times(setup, scenario)
+    target, pitch_ref = references(setup, scenario)
+    deg = np.degrees
+    xyz, ang, side = ("x", "y", "z"), ("roll", "pitch", "yaw"), ("left", "right")
+    v = {
+        "position": (("time", "axis"), rec.position, "m", "world position of the centre of mass"),
+        "velocity": (("time", "axis"), rec.velocity, "m/s", "world velocity"),
+        "angles_deg": (("time", "angle"), deg(rec.angles), "deg", "Tait-Bryan ZXY angles"),
+        "rates": (("time", "axis"), rec.rates, "rad/s", "body-frame angular velocity"),
+        "beta_deg": (("time",), deg(rec.beta), "deg", "stroke bias after its actuator lag (Eq 37)"),
+        "k_rot": (("time", "wing"), rec.k_rot, "N m/rad", "joint stiffness after its actuator lag"),
+        "psi0_deg": (("time", "wing"), deg(rec.psi_0), "deg", "joint set point after its actuator lag"),
+        "command_beta_deg": (("time",), deg(rec.command_beta), "deg", "commanded stroke bias"),
+        "command_k_rot": (("time", "wing"), rec.command_k_rot, "N m/rad", "commanded stiffness"),
+        "command_psi0_deg": (("time", "wing"), deg(rec.command_psi_0), "deg", "commanded set point"),
+        "target": (("time", "axis"), target, "m", "position reference"),
+        "pitch_ref_deg": (("time",), deg(pitch_ref), "deg", "pitch reference"),
+        "measured_position": (("time", "axis"), rec.measured_position, "m", "position as the controller saw it"),
+        "measured_angles_deg": (("time", "angle"), deg(rec.measured_angles), "deg", "angles as the controller saw them"),
+        "estimated_velocity": (("time", "axis"), rec.estimated_velocity, "m/s", "controller's speed estimate"),
+        "deviation_deg": (("time",), deg(rec.deviation), "deg", "target bearing from the body axis, as measured"),
+        "steering": (("time",), rec.steering.astype("i1"), "1", "thrust controller steering"),
+        "vertical_hold": (("time",), rec.z_hold.astype("i1"), "1", "lift controller in position mode"),
+        "horizontal_hold": (("time",), rec.h_hold.astype("i1"), "1", "horizontal controller in position mode"),
+        "gamma": (("time",), rec.gamma, "1", "roll attenuation factor (Eq 38)"),
+        "crash": (("time",), rec.crash.astype("i1"), "1", "0 flying, 1 tilted, 2 diverged"),
+    }
+    ds = xr.Dataset({name: (dims, data, {"units": u, "long_name": d}) for name, (dims, data, u, d) in v.items()},
+                    coords={"time": ("time", t, {"units": "s"}), "axis": list(xyz), "angle": list(ang), "wing": list(side)})
+    ds.attrs.update({"scenario": scenario.model_dump_json(), "parameters": params.model_dump_json(),
+                     "wingbeat_version": __version__, "step_s": setup.controller.dt / setup.steps_per_tick,
+                     "steps_per_cycle": setup.steps_per_tick * setup.samples})
+    return ds
+
+
+def run_and_write(params: Params, setup: Setup, scenario: Scenario, out, title: str | None = None) -> dict:
+    """Fly one scenario and write DIR/trajectory.nc, DIR/figure.png and DIR/summary.json."""
+    from pathlib import Path
+
+    from .plots import flight_figure
+    from .results import write_json, write_netcdf
+
+    out = Path(out)
+    rec, wall = fly(setup, scenario)
+    summary = summarize(setup, scenario, rec, wall)
+    ds = to_dataset(setup, params, scenario, rec)
+    write_netcdf(ds, out / "trajectory.nc")
+    flight_figure(ds, out / "figure.png", title)
+    write_json(summary, out / "summary.json")
+    return summary

@@ -1,0 +1,163 @@
+"""The two-winged vehicle: wing forces and lever arms in the body frame (Section 5, Eqs 34-35).
+
+Both wings share the stroke phi = phi_0 cos(omega t) + beta (Eq 37); each has its own pitch state
+(psi, psi') obeying Eq 29 with its own joint (k_rot, psi_0).  The commanded joint settings and
+stroke bias reach the vehicle through first-order "filter/actuator" lags (Fig 12), which are part
+of the continuous state.  Geometry (docs/conventions.md, "Wing geometry"): phi > 0 sweeps a wing
+forwards; the left wing is on +y.  The aerodynamics sees only the stroke motion (Section 3), not
+the body's own velocity or rates.
+
+The integrator works on :class:`Flat`, the state as a tuple of scalars: written out component by
+component, a batch of flights then runs as a few fused elementwise loops per RK4 step.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import jax
+import jax.numpy as jnp
+
+from .aero import wing_forces_trig
+from .body import BodyModel, BodyState, body_model, newton_euler
+from .params import Params
+from .wing import WingModel, pitch_acceleration, wing_model
+
+LEFT, RIGHT = 1.0, -1.0  # the sign of y of each wing
+
+
+class VehicleModel(NamedTuple):
+    wing: WingModel
+    body: BodyModel
+    H_0: float       # CoP height above the CoM at psi = 0 [m]
+    U_0: float       # CoP ahead of the CoM at phi = 0 [m]
+    half_width: float  # W_body / 2 [m]
+    r_cop: float     # spanwise CoP from the wing root, R_0 - W_body / 2 [m]
+    beta_rate: float   # filter crossovers [rad/s]
+    k_rate: float
+    psi0_rate: float
+
+
+def vehicle_model(params: Params) -> VehicleModel:
+    b, c = params.body, params.controller
+    return VehicleModel(wing_model(params), body_model(params), b.H_0, b.U_0, b.W_body / 2,
+                        b.R_0 - b.W_body / 2, c.beta_crossover, c.k_crossover, c.psi0_crossover)
+
+
+class VehicleState(NamedTuple):
+    """The state with array fields: what the rest of the package passes around and records."""
+
+    body: BodyState
+    psi: jnp.ndarray      # (left, right) pitch angles [rad]
+    psi_dot: jnp.ndarray  # (left, right) [rad/s]
+    k_rot: jnp.ndarray    # (left, right) joint stiffness after the actuator lag [N m/rad]
+    psi_0: jnp.ndarray    # (left, right) joint set points after the actuator lag [rad]
+    beta: jnp.ndarray     # stroke bias after the actuator lag [rad]
+
+
+class Command(NamedTuple):
+    """What the controller asks of the actuators, held for one control period."""
+
+    k_rot: jnp.ndarray   # (left, right)
+    psi_0: jnp.ndarray   # (left, right)
+    beta: jnp.ndarray
+
+
+class Wing(NamedTuple):
+    psi: jnp.ndarray
+    psi_dot: jnp.ndarray
+    k_rot: jnp.ndarray
+    psi_0: jnp.ndarray
+
+
+class Flat(NamedTuple):
+    """VehicleState as scalars: position, body velocity, quaternion and rates as tuples, one Wing per side.
+
+    Every leaf a scalar per flight keeps a vmapped batch as a few long elementwise loops (measured:
+    about twice the flights per second of array-valued fields on XLA:CPU; see bench/)."""
+
+    position: tuple
+    velocity: tuple
+    attitude: tuple
+    rates: tuple
+    left: Wing
+    right: Wing
+    beta: jnp.ndarray
+
+
+def flatten(s: VehicleState) -> Flat:
+    b = s.body
+    wing = lambda i: Wing(s.psi[i], s.psi_dot[i], s.k_rot[i], s.psi_0[i])  # noqa: E731
+    return Flat(tuple(b.position), tuple(b.velocity), tuple(b.attitude), tuple(b.rates), wing(0), wing(1), s.beta)
+
+
+def unflatten(f: Flat) -> VehicleState:
+    stack = jnp.stack
+    pair = lambda name: stack([getattr(f.left, name), getattr(f.right, name)])  # noqa: E731
+    body = BodyState(stack(f.position), stack(f.velocity), stack(f.attitude), stack(f.rates))
+    return VehicleState(body, pair("psi"), pair("psi_dot"), pair("k_rot"), pair("psi_0"), jnp.asarray(f.beta))
+
+
+def wing_wrench(model: VehicleModel, side, sin_phi, cos_phi, sin_psi, cos_psi, lift, thrust):
+    """Body-frame force (Eq 34) and moment about the CoM (Eq 35) of one wing; elementwise.
+
+    Eq 34 with phi measured positive forwards: F = (F_T cos phi, -side F_T sin phi, F_L).
+    Eq 35: D = (U, side R, H) with U = U_0 + r sin phi + z_CoP sin psi cos phi,
+    R = W/2 + r cos phi - z_CoP sin psi sin phi and H = H_0 + z_CoP (1 - cos psi): the CoP swings
+    with the stroke about the root and, hanging z_CoP below the pitch axis, with the pitch.
+    """
+    z = model.wing.z_cop
+    fx, fy, fz = thrust * cos_phi, -side * thrust * sin_phi, lift
+    u = model.U_0 + model.r_cop * sin_phi + z * sin_psi * cos_phi
+    r = side * (model.half_width + model.r_cop * cos_phi - z * sin_psi * sin_phi)
+    h = model.H_0 + z * (1.0 - cos_psi)
+    return (fx, fy, fz), (r * fz - h * fy, h * fx - u * fz, u * fy - r * fx)
+
+
+def derivative(model: VehicleModel, t, s: Flat, cmd: Command, ext_force, ext_torque) -> Flat:
+    """d/dt of the whole vehicle: actuator lags, both pitch ODEs (Eq 29) and the body (Eqs 32-33)."""
+    w = model.wing
+    beta_dot = model.beta_rate * (cmd.beta - s.beta)
+    phi = w.phi_0 * jnp.cos(w.omega * t) + s.beta  # Eq 37
+    phi_dot = -w.phi_0 * w.omega * jnp.sin(w.omega * t) + beta_dot
+    sin_phi, cos_phi = jnp.sin(phi), jnp.cos(phi)
+    force, torque, wings = list(ext_force), list(ext_torque), []
+    for i, (side, wing) in enumerate(((LEFT, s.left), (RIGHT, s.right))):
+        sin_psi, cos_psi = jnp.sin(wing.psi), jnp.cos(wing.psi)
+        f = wing_forces_trig(w, sin_psi, cos_psi, wing.psi_dot, phi_dot)
+        wf, wm = wing_wrench(model, side, sin_phi, cos_phi, sin_psi, cos_psi, f.lift, f.thrust)
+        force = [a + b for a, b in zip(force, wf)]
+        torque = [a + b for a, b in zip(torque, wm)]
+        psi_ddot = pitch_acceleration(w, wing.k_rot, wing.psi_0, wing.psi, wing.psi_dot, f.normal)
+        wings.append(Wing(wing.psi_dot, psi_ddot, model.k_rate * (cmd.k_rot[i] - wing.k_rot),
+                          model.psi0_rate * (cmd.psi_0[i] - wing.psi_0)))
+    p_dot, v_dot, q_dot, om_dot = newton_euler(model.body, s.velocity, s.attitude, s.rates, force, torque)
+    return Flat(p_dot, v_dot, q_dot, om_dot, wings[0], wings[1], beta_dot)
+
+
+def rk4_step(model: VehicleModel, t, s: Flat, h, cmd: Command, ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3) -> Flat:
+    """One classical RK4 step; the quaternion is renormalised afterwards."""
+    def f(tt, ss):
+        return derivative(model, tt, ss, cmd, ext_force, ext_torque)
+
+    def axpy(a, x, y):
+        return jax.tree_util.tree_map(lambda xi, yi: yi + a * xi, x, y)
+
+    k1 = f(t, s)
+    k2 = f(t + 0.5 * h, axpy(0.5 * h, k1, s))
+    k3 = f(t + 0.5 * h, axpy(0.5 * h, k2, s))
+    k4 = f(t + h, axpy(h, k3, s))
+    out = jax.tree_util.tree_map(lambda y, a, b, c, d: y + h / 6 * (a + 2 * b + 2 * c + d), s, k1, k2, k3, k4)
+    w, x, y, z = out.attitude
+    norm = jnp.sqrt(w * w + x * x + y * y + z * z)
+    return out._replace(attitude=(w / norm, x / norm, y / norm, z / norm))
+
+
+def mean_wrench_at_trim(model: VehicleModel, phi, psi, lift, thrust):
+    """Both wings moving alike (arrays over one cycle): cycle means of force and moment, each (3,)."""
+    force, torque = [0.0] * 3, [0.0] * 3
+    for side in (LEFT, RIGHT):
+        wf, wm = wing_wrench(model, side, jnp.sin(phi), jnp.cos(phi), jnp.sin(psi), jnp.cos(psi), lift, thrust)
+        force = [a + b for a, b in zip(force, wf)]
+        torque = [a + b for a, b in zip(torque, wm)]
+    return jnp.stack([jnp.mean(a) for a in force]), jnp.stack([jnp.mean(a) for a in torque])
