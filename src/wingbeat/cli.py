@@ -219,7 +219,7 @@ def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app, turning input errors into one line and exit status 2."""
     command = typer.main.get_command(app)
     try:
-        command.main(args=argv, prog_name="wingbeat", standalone_mode=False)
+        code = command.main(args=argv, prog_name="wingbeat", standalone_mode=False)
     except typer.Exit as exc:
         return exc.exit_code
     except typer.Abort:
@@ -236,7 +236,7 @@ def main(argv: list[str] | None = None) -> int:
     except DivergenceError as exc:
         typer.echo(f"wingbeat: diverged: {exc}", err=True)
         return 3
-    return 0
+    return code if isinstance(code, int) else 0  # click returns typer.Exit codes when not standalone
 
 
 if __name__ == "__main__":

@@ -186,15 +186,17 @@ def hover_trim(s: Setup, params: Params) -> Trim:
     return Trim(float(k), float(beta), float(psi0), state, float(np.abs(residual(sol.x)).max()))
 
 
-def setup(params: Params) -> Setup:
-    """Models, step and hover trim for flights with these parameters (the trim takes about a second)."""
+def setup(params: Params, trimmed: bool = True) -> Setup:
+    """Models, step and hover trim for flights with these parameters (the trim takes about a second).
+
+    ``trimmed=False`` skips the trim, for open-loop studies of a vehicle that cannot hover."""
     vm = vehicle_model(params)
     samples = samples_per_cycle(params)
     steps_cycle = stable_steps(vm.wing, params.controller.k_max, params.numerics.steps_per_cycle)
     steps_per_tick = math.ceil(steps_cycle / (params.controller.rate_hz / params.stroke.frequency_hz))
     untrimmed = Setup(vm, controller_model(params), steps_per_tick, samples, samples * params.controller.average_cycles, None,
                       math.cos(math.radians(params.controller.crash_tilt_deg)))
-    return untrimmed._replace(trim=hover_trim(untrimmed, params))
+    return untrimmed._replace(trim=hover_trim(untrimmed, params)) if trimmed else untrimmed
 
 
 def hover_command(s: Setup) -> Command:

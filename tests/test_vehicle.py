@@ -1,0 +1,122 @@
+"""Eqs 34-35 geometry, open-loop vehicle behaviour and the hover trim."""
+
+import math
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from wingbeat import flight as F
+from wingbeat.body import BodyState, euler_zxy, quaternion_zxy
+from wingbeat.params import with_overrides
+from wingbeat.vehicle import LEFT, RIGHT, Command, VehicleState, vehicle_model, wing_wrench
+
+
+def test_wing_wrench_matches_a_hand_calculation(params):
+    vm = vehicle_model(params)
+    z, r = vm.wing.z_cop, vm.r_cop
+    phi, psi, lift, thrust = math.radians(30), math.radians(20), 0.02, 0.01
+    for side in (LEFT, RIGHT):
+        (fx, fy, fz), (mx, my, mz) = wing_wrench(vm, side, math.sin(phi), math.cos(phi), math.sin(psi),
+                                                 math.cos(psi), lift, thrust)
+        # by hand: the CoP swings about the root with phi and about the pitch axis with psi
+        u = 5.8e-3 + r * math.sin(phi) + z * math.sin(psi) * math.cos(phi)
+        y = side * (1.16e-2 / 2 + r * math.cos(phi) - z * math.sin(psi) * math.sin(phi))
+        h = 2.89e-2 + z * (1 - math.cos(psi))
+        force = np.array([thrust * math.cos(phi), -side * thrust * math.sin(phi), lift])
+        np.testing.assert_allclose([fx, fy, fz], force, rtol=1e-12)
+        np.testing.assert_allclose([mx, my, mz], np.cross([u, y, h], force), rtol=1e-12, atol=1e-15)
+    assert r == pytest.approx(6.35e-2 - 1.16e-2 / 2)
+
+
+def test_lever_arms_reproduce_table_2_at_rest(params):
+    vm = vehicle_model(params)
+    _, (mx, my, mz) = wing_wrench(vm, LEFT, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0)  # unit lift at phi = psi = 0
+    # a unit lift at (U, R, H) gives the moment (R, -U, 0): Table 2's R(0) and U(0)
+    assert (mx, my, mz) == pytest.approx((6.35e-2, -5.8e-3, 0.0))
+
+
+def _at_rest(setup, q=(1.0, 0.0, 0.0, 0.0), rates=(0.0, 0.0, 0.0)):
+    body = BodyState(jnp.zeros(3), jnp.zeros(3), jnp.asarray(q), jnp.asarray(rates))
+    return VehicleState(body, jnp.zeros(2), jnp.zeros(2), jnp.full(2, 3.7e-3), jnp.zeros(2), jnp.zeros(()))
+
+
+def _still_command():
+    return Command(jnp.full(2, 3.7e-3), jnp.zeros(2), jnp.zeros(()))
+
+
+def test_free_fall_with_the_wings_still(params):
+    p = with_overrides(params, stroke={"phi_0_deg": 0.0})
+    s = F.setup(p, trimmed=False)
+    end, samples = F.open_loop(s, _at_rest(s), _still_command(), 10)  # 0.4 s
+    t = 10 / p.stroke.frequency_hz
+    m, b, g = p.body.m_body, p.body.b_v, p.environment.g
+    v_term = math.sqrt(m * g / b)
+    fall = v_term**2 / g * math.log(math.cosh(g * t / v_term))  # quadratic drag, from rest
+    assert float(end.body.position[2]) == pytest.approx(-fall, rel=1e-6)
+    assert np.abs(np.asarray(end.body.position[:2])).max() < 1e-12
+    assert np.abs(np.asarray(samples.angles)).max() < 1e-12
+
+
+def test_tilted_body_falls_along_world_gravity_and_keeps_its_angles(params):
+    p = with_overrides(params, stroke={"phi_0_deg": 0.0}, body={"b_v": 0.0})
+    s = F.setup(p, trimmed=False)
+    q = quaternion_zxy(math.radians(20), math.radians(-30), math.radians(50))
+    end, _ = F.open_loop(s, _at_rest(s, q), _still_command(), 5)
+    t = 5 / p.stroke.frequency_hz
+    np.testing.assert_allclose(np.asarray(end.body.position), [0, 0, -0.5 * p.environment.g * t**2], atol=1e-10)
+    np.testing.assert_allclose(np.degrees(np.asarray(euler_zxy(end.body.attitude))), [20, -30, 50], atol=1e-9)
+
+
+def test_yaw_rate_decays_with_the_body_damping(params):
+    p = with_overrides(params, stroke={"phi_0_deg": 0.0})
+    s = F.setup(p, trimmed=False)
+    w0 = 0.5
+    end, samples = F.open_loop(s, _at_rest(s, rates=(0.0, 0.0, w0)), _still_command(), 2)
+    tau = p.body.J_zz / p.body.b_omega
+    t = 2 / p.stroke.frequency_hz
+    assert float(end.body.rates[2]) == pytest.approx(w0 * math.exp(-t / tau), rel=1e-5)  # RK4 error
+    yaw = float(euler_zxy(end.body.attitude)[2])
+    assert yaw == pytest.approx(w0 * tau * (1 - math.exp(-t / tau)), rel=1e-7)
+
+
+def test_actuator_lag_is_a_first_order_step_response(params):
+    p = with_overrides(params, stroke={"phi_0_deg": 0.0})
+    s = F.setup(p, trimmed=False)
+    cmd = Command(jnp.full(2, 5.0e-3), jnp.radians(jnp.array([10.0, -10.0])), jnp.radians(jnp.asarray(5.0)))
+    end, _ = F.open_loop(s, _at_rest(s), cmd, 1)
+    t = 1 / p.stroke.frequency_hz
+    c = p.controller
+    np.testing.assert_allclose(np.asarray(end.k_rot), 5e-3 + (3.7e-3 - 5e-3) * math.exp(-c.k_crossover * t), rtol=1e-9)
+    np.testing.assert_allclose(np.degrees(np.asarray(end.psi_0)), np.array([10, -10]) * (1 - math.exp(-c.psi0_crossover * t)), rtol=1e-9)
+    assert math.degrees(float(end.beta)) == pytest.approx(5 * (1 - math.exp(-c.beta_crossover * t)), rel=1e-9)
+
+
+@pytest.fixture(scope="module")
+def trimmed():
+    from wingbeat.params import load_params
+
+    return F.setup(load_params())
+
+
+def test_hover_trim_is_near_nominal_and_holds_altitude_open_loop(trimmed):
+    s = trimmed
+    assert s.trim.k_rot == pytest.approx(3.7e-3, rel=0.15)  # the paper's nominal stiffness hovers
+    assert abs(math.degrees(s.trim.beta)) < 15
+    vehicle, _ = F.initial_states(s, (0.0, 0.0, 0.0))
+    end, samples = F.open_loop(s, vehicle, F.hover_command(s), 10)  # 10 strokes, no controller
+    n = s.samples * s.steps_per_tick
+    means = np.asarray(samples.position).reshape(10, n, 3).mean(axis=1)
+    assert np.abs(means).max() < 1e-4  # cycle-mean position stays put within 0.1 mm
+    assert np.degrees(np.abs(np.asarray(samples.angles))).max() < 1.0  # the 25 Hz shaking only
+
+
+def test_off_trim_stiffness_climbs_or_sinks(trimmed):
+    s = trimmed
+    vehicle, _ = F.initial_states(s, (0.0, 0.0, 0.0))
+    heights = []
+    for k in (s.trim.k_rot * 0.9, s.trim.k_rot * 1.1):
+        cmd = F.hover_command(s)._replace(k_rot=jnp.full(2, k))
+        end, _ = F.open_loop(s, vehicle._replace(k_rot=jnp.full(2, k)), cmd, 10)
+        heights.append(float(end.body.position[2]))
+    assert heights[0] > 1e-3 and heights[1] < -1e-3  # softer joints lift more (Fig 10a)
