@@ -3,21 +3,29 @@
 Force map: the full 101 x 61 grid (k_rot 1e-4..2e-2 N m/rad, log-spaced; psi_0 -45..45 deg) of
 periodic-steady-state cycle averages, after compilation, against scipy's solve_ivp (RK45) of the
 same Eq 29 on a few points, run for 20 stroke cycles with max_step = T/200 as in DESIGN.md.
+
+Flight: a 6 s target-seek flight after compilation (real-time factor), and 256 such flights with
+noise batched with vmap, on one device and split over two CPU devices; the baseline is the same
+vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side.
 """
 
 from __future__ import annotations
 
-import math
 import os
-import platform
-import time
+
+# two CPU devices for the batched flights (must precede the first JAX import)
+os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=2")
+
+import math  # noqa: E402
+import platform  # noqa: E402
+import time  # noqa: E402
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from scipy.integrate import solve_ivp  # noqa: E402
 
-from wingbeat.forcemap import force_map
-from wingbeat.params import load_params
-from wingbeat.wing import periodic_state_batch_jit, stable_steps, wing_model
+from wingbeat.forcemap import force_map  # noqa: E402
+from wingbeat.params import load_params  # noqa: E402
+from wingbeat.wing import periodic_state_batch_jit, stable_steps, wing_model  # noqa: E402
 
 
 def best_of(fn, repeats=3):
@@ -96,7 +104,64 @@ def bench_force_map():
     print(f"  baseline for the whole map    {baseline * n / 3600:.1f} h (extrapolated)")
 
 
+def scipy_flight_seconds(setup, simulated=0.2):
+    """Baseline: solve_ivp (RK45) of the open-loop trimmed vehicle, calling wingbeat's jitted derivative."""
+    import jax
+    import jax.numpy as jnp
+
+    from wingbeat import flight as F
+    from wingbeat.vehicle import derivative, flatten
+
+    vehicle, _ = F.initial_states(setup, (0.0, 0.0, 0.0))
+    cmd = F.hover_command(setup)
+    y0, tree = jax.tree_util.tree_flatten(flatten(vehicle))
+    zero = (0.0, 0.0, 0.0)
+    rhs_jit = jax.jit(lambda t, y: jnp.stack(jax.tree_util.tree_leaves(
+        derivative(setup.vehicle, t, jax.tree_util.tree_unflatten(tree, list(y)), cmd, zero, zero))))
+    rhs = lambda t, y: np.asarray(rhs_jit(t, jnp.asarray(y)))  # noqa: E731
+    rhs(0.0, np.asarray(y0, float))
+    t = time.perf_counter()
+    sol = solve_ivp(rhs, (0, simulated), np.asarray(y0, float), rtol=1e-8, atol=1e-10, max_step=0.04 / 200)
+    return (time.perf_counter() - t) / simulated, sol.nfev
+
+
+def bench_flight():
+    import jax
+
+    from wingbeat import flight as F
+    from wingbeat import scenarios as S
+
+    params = load_params()
+    setup = F.setup(params)
+    scenario = S.make_scenario(name="target-seek")
+    t = time.perf_counter()
+    S.fly(setup, scenario)
+    first = time.perf_counter() - t
+    single = best_of(lambda: S.fly(setup, scenario))
+    baseline, nfev = scipy_flight_seconds(setup)
+
+    n = 256
+    batch = [S.make_scenario(name="target-seek", noise_pos_mm=2, noise_ang_deg=1, seed=i) for i in range(n)]
+    S.fly_batch(setup, batch)  # compile, sharded over the devices
+    sharded = best_of(lambda: S.fly_batch(setup, batch), repeats=2)
+    # the same on one device: a batch size that does not divide over two devices runs unsplit
+    S.fly_batch(setup, batch[:-1])
+    one_device = best_of(lambda: S.fly_batch(setup, batch[:-1]), repeats=2) * n / (n - 1)
+
+    step = setup.controller.dt / setup.steps_per_tick
+    print("flight: 6 s target-seek (default preset)")
+    print(f"  RK4 step                      {step * 1e6:.1f} us ({setup.steps_per_tick * setup.samples} per stroke, "
+          f"{round(6 / step)} per flight)")
+    print(f"  first call (compile + run)    {first:8.3f} s")
+    print(f"  one flight, compiled          {single * 1e3:8.1f} ms   -> {6 / single:,.0f} x real time")
+    print(f"  scipy solve_ivp baseline      {baseline:8.2f} s per simulated s, open loop ({nfev} rhs calls in 0.2 s)"
+          f"   -> wingbeat {baseline * 6 / single:,.0f} x faster")
+    print(f"  {n} flights, vmap, 1 device   {one_device:8.2f} s   -> {n * 6 / one_device:,.0f} vehicle-s per s")
+    print(f"  {n} flights, vmap, {len(jax.devices())} devices  {sharded:8.2f} s   -> {n * 6 / sharded:,.0f} vehicle-s per s")
+
+
 if __name__ == "__main__":
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
     bench_force_map()
+    bench_flight()

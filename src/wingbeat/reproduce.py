@@ -1,4 +1,4 @@
-"""The paper reproduction (the main job): Section 4 figures, the force map and the report."""
+"""The paper reproduction (the main job): Section 4 figures, the force map, Section 7 flights and the report."""
 
 from __future__ import annotations
 
@@ -114,6 +114,65 @@ def calibration_profile(printed) -> str:
     return "\n".join(lines)
 
 
+FLIGHTS = (  # (folder, scenario fields): Section 7's experiments
+    ("hover-takeoff", {"name": "hover-takeoff"}),
+    ("pitch-tracking", {"name": "pitch-tracking"}),
+    ("target-seek", {"name": "target-seek"}),
+    ("target-seek-noise", {"name": "target-seek", "noise_pos_mm": 2.0, "noise_ang_deg": 1.0, "seed": 0}),
+    ("perturbation", {"name": "perturbation"}),
+    ("target-seek-12s", {"name": "target-seek", "duration_s": 12.0}),
+    ("target-seek-noise-12s", {"name": "target-seek", "duration_s": 12.0, "noise_pos_mm": 2.0, "noise_ang_deg": 1.0,
+                               "seed": 0}),
+)
+
+
+def _s(value, unit="s", digits=2):
+    return "never" if value is None else f"{value:.{digits}f} {unit}"
+
+
+def flight_section(out: Path, log=print) -> str:
+    """Run the Section 7 experiments into ``out/flight/*`` and return the report's table."""
+    from .flight import setup as flight_setup
+    from .scenarios import make_scenario, run_and_write
+
+    params = load_params("mahjoubi2012")
+    s = flight_setup(params)
+    runs = {}
+    for folder, fields in FLIGHTS:
+        log(f"Section 7: {folder}")
+        runs[folder] = run_and_write(params, s, make_scenario(**fields), out / "flight" / folder)
+    h, p, ts, tn, pt = (runs[k] for k in ("hover-takeoff", "pitch-tracking", "target-seek", "target-seek-noise",
+                                           "perturbation"))
+    ts12, tn12 = runs["target-seek-12s"], runs["target-seek-noise-12s"]
+    rows = [
+        ("7.1 takeoff: altitude within 1 cm of 1 m from", "smooth, negligible error", _s(h["altitude_settled_s"])),
+        ("7.1 takeoff: horizontal drift after t = 4 s", "quickly restabilised", _s(h["late_max_horizontal_drift_m"], "m", 3)),
+        ("7.1 takeoff: largest roll / pitch", "negligible", f"{h['max_abs_roll_deg']:.2f} / {h['max_abs_pitch_deg']:.2f} deg"),
+        ("7.2 pitch tracking: rms pitch error, 0.3 s after each step", "keeps up", _s(p["pitch_rms_error_deg"], "deg")),
+        ("7.2 pitch tracking: largest distance from the start", "stays close", _s(p["max_position_error_m"], "m", 3)),
+        ("7.3 target seek: reoriented (heading within 2 deg)", "2.4 s", _s(ts["reorient_time_s"])),
+        ("7.3 target seek: altitude within 1 cm", "3.4 s", _s(ts["altitude_settled_s"])),
+        ("7.3 target seek: target reached (within 5 cm) in 6 s", "4 s", _s(ts["arrival_time_s"])),
+        ("7.3 target seek: final error at 6 s", "hovering at the target", _s(ts["final_error_m"], "m", 3)),
+        ("7.3 target seek, 12 s run: target reached / final error", "4 s",
+         f"{_s(ts12['arrival_time_s'])} / {ts12['final_error_m']:.3f} m"),
+        ("7.4 noise 2 mm / 1 deg: reached (6 s run) / final error", "reached, little degradation",
+         f"{_s(tn['arrival_time_s'])} / {tn['final_error_m']:.3f} m"),
+        ("7.4 noise 2 mm / 1 deg, 12 s run: reached / final error", "reached",
+         f"{_s(tn12['arrival_time_s'])} / {tn12['final_error_m']:.3f} m"),
+        ("7.5 perturbation: back within 5 cm of the origin", "hovering by 4 s", _s(pt["arrival_time_s"])),
+        ("7.5 perturbation: final error at 6 s", "recovered", _s(pt["final_error_m"], "m", 3)),
+    ]
+    crashed = [k for k, r in runs.items() if r["crashed"]]
+    lines = ["| experiment | paper | ours |", "|---|---|---|"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    lines.append("")
+    lines.append(f"Crashed: {', '.join(crashed) if crashed else 'none'}.  Hover trim: k_rot = {s.trim.k_rot:.4g} N m/rad, "
+                 f"beta = {math.degrees(s.trim.beta):.2f} deg, psi_0 = {math.degrees(s.trim.psi_0):.2f} deg; RK4 step "
+                 f"{ts['step_s'] * 1e6:.1f} us ({ts['steps_per_cycle']} per stroke).  Each folder under `flight/` holds "
+                 "trajectory.nc, figure.png and summary.json.")
+    return "\n".join(lines)
+
+
 def run(out: Path, log=print) -> Path:
     """Write figures, the force map and report.md under ``out``; return the report's path."""
     out = Path(out)
@@ -134,8 +193,9 @@ def run(out: Path, log=print) -> Path:
     numbers = {p: section4_numbers(load_params(p)) for p in PRESETS}
     log("Fitting b_psi to the printed numbers for a range of J_psi")
     profile = calibration_profile(load_params("mahjoubi2012-printed"))
+    flights = flight_section(out, log)
     text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile,
-                         seconds=time.perf_counter() - t0)
+                         flights=flights, seconds=time.perf_counter() - t0)
     write_text(text, out / "report.md")
     log(f"wrote {out / 'report.md'}")
     return out / "report.md"
@@ -143,7 +203,7 @@ def run(out: Path, log=print) -> Path:
 
 REPORT = """# wingbeat reproduction report
 
-wingbeat {version}: Mahjoubi & Byl (2012), Sections 4 and 6.  Forces are per wing, in units of the
+wingbeat {version}: Mahjoubi & Byl (2012), Sections 4, 6 and 7.  Forces are per wing, in units of the
 body weight m_body g (the paper's "g-Force").  Percentages are deviations from the paper's value;
 yes/NO says whether the paper's qualitative claim holds.  Presets (see docs/reproduction.md):
 
@@ -165,11 +225,18 @@ J_psi = 1e-9 kg m^2 and the b_psi fitted at it.
 
 {profile}
 
+## Section 7: flight experiments (preset `mahjoubi2012`)
+
+{flights}
+
+Why the turns are slow and drift: see docs/reproduction.md, "Section 7".
+
 ## Files
 
 - `fig06_stroke.png`, `fig07_stiffness.png`, `fig08_setpoint.png`: one periodic stroke cycle (Figs 6-8).
 - `fig09_forcemap.png`, `fig10_sections.png`: mean lift and thrust over (psi_0, k_rot) (Figs 9-10).
 - `forcemap.nc`: the 101 x 61 map (netCDF, dims k_rot [N m/rad] and psi0 [deg]).
+- `flight/<experiment>/`: `trajectory.nc`, `figure.png` (the eight panels of Figs 13-17) and `summary.json`.
 
 Generated in {seconds:.0f} s.
 """

@@ -29,6 +29,7 @@ PITCH_STEPS = ((1.0, 2.0), (2.0, 4.0), (3.0, 2.0), (4.0, -2.0), (5.0, 0.0))  # (
 IMPULSE_FORCE = (-0.1414, 0.1414, 0.0)
 IMPULSE_TORQUE = (-0.0173, -0.0173, 0.0173)
 ARRIVAL_RADIUS = 0.05     # m, arrival_time_s
+ALTITUDE_TOLERANCE = 0.01  # m, altitude_settled_s
 REORIENT_TOLERANCE = 2.0  # deg, reorient_time_s
 SETTLE_AFTER_STEP = 0.3   # s, pitch_rms_error_deg ignores this much after each reference step
 
@@ -138,16 +139,24 @@ def fly(setup: Setup, scenario: Scenario) -> tuple[Record, float]:
 
 
 def fly_batch(setup: Setup, scenarios: list[Scenario]) -> Record:
-    """Many flights of one length and kind in one vmap call; records get a leading flight axis."""
+    """Many flights of one length and kind in one vmap call; records get a leading flight axis.
+
+    With several JAX devices (on CPU: ``XLA_FLAGS=--xla_force_host_platform_device_count=N``) the
+    flights are split across them when their number divides evenly.
+    """
     import jax
+    from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
     vehicle, control = initial_states(setup, (0.0, 0.0, 0.0))
     n = len(scenarios)
     stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
     batched = lambda tree: jax.tree_util.tree_map(lambda a: np.broadcast_to(a, (n, *np.shape(a))), tree)  # noqa: E731
-    inputs = stack([flight_inputs(setup, sc) for sc in scenarios])
-    impulses = stack([impulse(sc) for sc in scenarios])
-    rec = simulate_batch(setup, batched(vehicle), batched(control), inputs, impulses)
+    args = (batched(vehicle), batched(control), stack([flight_inputs(setup, sc) for sc in scenarios]),
+            stack([impulse(sc) for sc in scenarios]))
+    devices = jax.devices()
+    if len(devices) > 1 and n % len(devices) == 0:
+        args = jax.device_put(args, NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights")))
+    rec = simulate_batch(setup, *args)
     return Record(*(np.asarray(a) for a in rec))
 
 
@@ -202,6 +211,8 @@ def summarize(setup: Setup, scenario: Scenario, rec: Record, wall_time: float) -
         "step_s": setup.controller.dt / setup.steps_per_tick,
         "steps_per_cycle": setup.steps_per_tick * setup.samples,
     }
+    if scenario.name in ("hover-takeoff", "target-seek"):
+        out["altitude_settled_s"] = _arrival_time(t, np.abs(rec.position[:, 2] - target[2]), ALTITUDE_TOLERANCE)
     if scenario.name == "target-seek":
         after = t >= scenario.event_time_s
         bearing = np.arctan2(target[1] - rec.position[:, 1], target[0] - rec.position[:, 0])
