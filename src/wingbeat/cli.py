@@ -17,6 +17,8 @@ app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_
                   help="Flapping-wing MAV simulator with tunable-impedance wing joints (Mahjoubi & Byl 2012).")
 plot_app = typer.Typer(no_args_is_help=True, help="Draw figures from result files.")
 app.add_typer(plot_app, name="plot")
+study_app = typer.Typer(no_args_is_help=True, help="Monte Carlo studies of many seeded flights (resumable).")
+app.add_typer(study_app, name="study")
 
 PresetOpt = Annotated[str, typer.Option("--preset", help="parameter preset (see `wingbeat params --list`)")]
 ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="TOML file of parameter overrides")]
@@ -194,6 +196,70 @@ def fly(
     if summary["crashed"]:
         typer.echo(f"wingbeat: crashed: {summary['crash_reason']}", err=True)
         raise typer.Exit(3)
+
+
+StudyOut = Annotated[Path, typer.Option("--out", help="study folder (resumed if it holds this study)")]
+RunsOpt = Annotated[int, typer.Option("--runs", help="seeded flights per noise pair (noise) or in all (perturbation)")]
+SeedOpt = Annotated[int, typer.Option("--seed", help="study seed: fixes every flight")]
+WorkersOpt = Annotated[Optional[int], typer.Option("--workers", help="start a local Dask cluster of N worker processes")]
+SchedulerOpt = Annotated[Optional[str], typer.Option("--scheduler", help="address of an existing Dask scheduler")]
+ForceOpt = Annotated[bool, typer.Option("--force", help="replace a different study in --out")]
+ChunkOpt = Annotated[int, typer.Option("--chunk-size", help="flights per batch and per file")]
+DurationOpt = Annotated[float, typer.Option("--duration", help="simulated time per flight [s]")]
+
+
+def _run_study(out: Path, workers, scheduler, force, **fields) -> None:
+    from .study import make_config, run_study
+
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers: need at least 1 worker (got {workers})")
+    if workers and scheduler:
+        raise InputError("--workers, --scheduler: give one or the other")
+    config = make_config(**fields)
+    summary = run_study(out, config, workers=workers, scheduler=scheduler, force=force,
+                        log=lambda m: typer.echo(m, err=True))
+    typer.echo(f"wrote {out}/results.nc, summary.json, success.png ({config.flights} flights)")
+    for row in summary.get("pairs", [summary.get("overall")]):
+        label = (f"noise {row['noise_pos_mm']:g} mm / {row['noise_ang_deg']:g} deg" if "noise_pos_mm" in row
+                 else "all impulses")
+        med = row["median_arrival_s"]
+        typer.echo(f"  {label}: success {row['success_rate']:.0%} of {row['flights']}, median arrival "
+                   f"{'-' if med is None else f'{med:.2f} s'}")
+
+
+@study_app.command("noise")
+def study_noise(
+    noise_pos: Annotated[str, typer.Option("--noise-pos", help="position noise levels MM,MM,...")],
+    noise_ang: Annotated[str, typer.Option("--noise-ang", help="angle noise levels DEG,DEG,...")],
+    runs: RunsOpt, out: StudyOut, seed: SeedOpt = 0,
+    scenario: Annotated[str, typer.Option("--scenario", help="flight experiment")] = "target-seek",
+    duration: DurationOpt = 6.0, preset: PresetOpt = "mahjoubi2012", set_: SetOpt = None,
+    workers: WorkersOpt = None, scheduler: SchedulerOpt = None, force: ForceOpt = False, chunk_size: ChunkOpt = 32,
+) -> None:
+    """Success rate of seeded noisy flights over a grid of noise levels (Section 7.4 at scale)."""
+    from .study import parse_levels
+
+    _run_study(out, workers, scheduler, force, kind="noise", scenario=scenario, runs=runs, seed=seed,
+               duration_s=duration, noise_pos_mm=parse_levels(noise_pos, "--noise-pos"),
+               noise_ang_deg=parse_levels(noise_ang, "--noise-ang"), preset=preset, sets=tuple(set_ or ()),
+               chunk_size=chunk_size)
+
+
+@study_app.command("perturbation")
+def study_perturbation(
+    impulse_force: Annotated[str, typer.Option("--impulse-force", help="force magnitude range MIN:MAX [N]")],
+    impulse_torque: Annotated[str, typer.Option("--impulse-torque", help="torque magnitude range MIN:MAX [N m]")],
+    runs: RunsOpt, out: StudyOut, seed: SeedOpt = 0, duration: DurationOpt = 6.0,
+    preset: PresetOpt = "mahjoubi2012", set_: SetOpt = None, workers: WorkersOpt = None,
+    scheduler: SchedulerOpt = None, force: ForceOpt = False, chunk_size: ChunkOpt = 32,
+) -> None:
+    """Recovery from 7 ms impulses of random size and direction at t = 1 s (Section 7.5 at scale)."""
+    from .study import parse_span
+
+    _run_study(out, workers, scheduler, force, kind="perturbation", scenario="perturbation", runs=runs, seed=seed,
+               duration_s=duration, impulse_force_N=parse_span(impulse_force, "--impulse-force"),
+               impulse_torque_Nm=parse_span(impulse_torque, "--impulse-torque"), preset=preset,
+               sets=tuple(set_ or ()), chunk_size=chunk_size)
 
 
 @app.command()

@@ -154,3 +154,42 @@ def flight_figure(ds: xr.Dataset, path: Path, title: str | None = None) -> Path:
     fig.suptitle(title or FLIGHT_TITLES.get(scenario, scenario))
     fig.tight_layout()
     return _save(fig, path)
+
+
+def study_figure(ds: xr.Dataset, summary: dict, kind: str, path: Path) -> Path:
+    """success.png: success rate over the noise grid, or recovery rate and time over impulse size."""
+    if kind == "noise":
+        pos = sorted({p["noise_pos_mm"] for p in summary["pairs"]})
+        ang = sorted({p["noise_ang_deg"] for p in summary["pairs"]})
+        grid = np.full((len(ang), len(pos)), np.nan)
+        for p in summary["pairs"]:
+            grid[ang.index(p["noise_ang_deg"]), pos.index(p["noise_pos_mm"])] = p["success_rate"]
+        fig, ax = plt.subplots(figsize=(6, 4.8))
+        im = ax.imshow(grid, origin="lower", vmin=0, vmax=1, cmap="viridis", aspect="auto")
+        ax.set_xticks(range(len(pos)), [f"{p:g}" for p in pos])
+        ax.set_yticks(range(len(ang)), [f"{a:g}" for a in ang])
+        for i in range(len(ang)):
+            for j in range(len(pos)):
+                ax.text(j, i, f"{grid[i, j]:.0%}", ha="center", va="center", color="w" if grid[i, j] < 0.6 else "k")
+        ax.set_xlabel("position noise [mm]")
+        ax.set_ylabel("angle noise [deg]")
+        fig.colorbar(im, label="success rate")
+        ax.set_title(f"{summary['scenario']}: arrived within 5 cm, no crash ({summary['runs']} runs per cell)")
+    else:
+        force = np.linalg.norm(ds.impulse_force_N.values, axis=1)
+        ok = ds.success.values.astype(bool)
+        fig, (a, b) = plt.subplots(2, 1, figsize=(6, 6), sharex=True)
+        bins = summary.get("by_force", [])
+        if bins:
+            mid = [0.5 * sum(x["force_N"]) for x in bins]
+            a.plot(mid, [x["success_rate"] for x in bins], "o-")
+        a.set_ylabel("recovery rate")
+        a.set_ylim(-0.05, 1.05)
+        b.plot(force[ok], ds.arrival_time_s.values[ok], ".", label="recovered")
+        b.set_ylabel("back within 5 cm at [s]")
+        b.set_xlabel("impulse force [N] (held 7 ms)")
+        a.set_title(f"perturbation recovery, {summary['flights']} flights")
+        for ax_ in (a, b):
+            ax_.grid(alpha=0.3)
+    fig.tight_layout()
+    return _save(fig, path)

@@ -1,0 +1,344 @@
+"""Monte Carlo robustness studies: many seeded flights, batched, chunked, resumable, on Dask if asked.
+
+A study is a list of flights fixed by its configuration (the seed included).  Flights are grouped
+into chunks of ``chunk_size``; each chunk runs as one vmap batch and is written atomically to
+``DIR/chunks/chunk-NNNNN.nc``.  A chunk on disk is never recomputed, so an interrupted study
+resumes where it stopped, and since a chunk's numbers depend only on the configuration, the
+results are the same (bitwise) whether it ran in-process, on a local cluster or a remote one.
+
+Work runs in the current process by default; ``workers`` starts a Dask ``LocalCluster`` of that
+many processes, ``scheduler`` connects to an existing one.  Workers compute and return a chunk;
+this process writes it, so workers need wingbeat installed but no access to ``DIR``.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from functools import lru_cache
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+import xarray as xr
+from pydantic import BaseModel, ConfigDict, Field, field_validator
+from tqdm.auto import tqdm
+
+from . import __version__
+from .errors import InputError
+from .params import load_params
+from .results import write_json, write_netcdf
+
+SUCCESS_RADIUS = 0.05  # m: arrived (and stayed) within this of the target by the end
+
+
+class StudyConfig(BaseModel):
+    """Everything that fixes a study's flights.  Stored as DIR/study.json."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    kind: Literal["noise", "perturbation"]
+    scenario: Literal["hover-takeoff", "pitch-tracking", "target-seek", "perturbation"]
+    runs: int = Field(ge=1, le=1_000_000)
+    seed: int = Field(ge=0)
+    duration_s: float = Field(6.0, gt=0, le=600)
+    noise_pos_mm: tuple[float, ...] = (0.0,)
+    noise_ang_deg: tuple[float, ...] = (0.0,)
+    impulse_force_N: tuple[float, float] = (0.0, 0.0)
+    impulse_torque_Nm: tuple[float, float] = (0.0, 0.0)
+    preset: str = "mahjoubi2012"
+    sets: tuple[str, ...] = ()
+    chunk_size: int = Field(32, ge=1, le=4096)
+
+    @field_validator("noise_pos_mm", "noise_ang_deg")
+    @classmethod
+    def _levels(cls, v):
+        if len(v) == 0:
+            raise ValueError("give at least one noise level")
+        if not all(math.isfinite(x) and x >= 0 for x in v):
+            raise ValueError("noise levels must be finite and >= 0")
+        return v
+
+    @field_validator("impulse_force_N", "impulse_torque_Nm")
+    @classmethod
+    def _range(cls, v):
+        lo, hi = v
+        if not (math.isfinite(lo) and math.isfinite(hi) and 0 <= lo <= hi):
+            raise ValueError("need a range MIN:MAX with 0 <= MIN <= MAX")
+        return v
+
+    @property
+    def pairs(self) -> list[tuple[float, float]]:
+        return [(p, a) for p in self.noise_pos_mm for a in self.noise_ang_deg]
+
+    @property
+    def flights(self) -> int:
+        return self.runs * (len(self.pairs) if self.kind == "noise" else 1)
+
+    @property
+    def chunks(self) -> int:
+        return math.ceil(self.flights / self.chunk_size)
+
+
+def make_config(**fields) -> StudyConfig:
+    from pydantic import ValidationError
+
+    options = {"noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
+               "impulse_force_N": "--impulse-force", "impulse_torque_Nm": "--impulse-torque",
+               "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario"}
+    try:
+        return StudyConfig(**fields)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        field = str(err["loc"][0]) if err["loc"] else "study"
+        msg = err["msg"].removeprefix("Value error, ")
+        raise InputError(f"{options.get(field, field)}: {msg} (got {err.get('input')!r})") from None
+
+
+# --------------------------------------------------------------------------- the flights
+
+
+def _seed(*keys: int) -> int:
+    return int(np.random.SeedSequence([int(k) for k in keys]).generate_state(1)[0])
+
+
+def _direction(rng) -> np.ndarray:
+    v = rng.standard_normal(3)
+    return v / np.linalg.norm(v)
+
+
+def flight_table(config: StudyConfig) -> dict[str, np.ndarray]:
+    """One row per flight: its index and what varies (noise levels and seed, or the impulse)."""
+    rows = []
+    if config.kind == "noise":
+        for j, (pos, ang) in enumerate(config.pairs):
+            for r in range(config.runs):
+                rows.append({"noise_pos_mm": pos, "noise_ang_deg": ang, "flight_seed": _seed(config.seed, j, r),
+                             "impulse_force": np.zeros(3), "impulse_torque": np.zeros(3)})
+    else:
+        for r in range(config.runs):
+            rng = np.random.default_rng(_seed(config.seed, r))
+            force = rng.uniform(*config.impulse_force_N) * _direction(rng)
+            torque = rng.uniform(*config.impulse_torque_Nm) * _direction(rng)
+            rows.append({"noise_pos_mm": 0.0, "noise_ang_deg": 0.0, "flight_seed": _seed(config.seed, r),
+                         "impulse_force": force, "impulse_torque": torque})
+    return {key: np.array([row[key] for row in rows]) for key in rows[0]}
+
+
+def _scenario(config: StudyConfig, table, i: int):
+    from .scenarios import make_scenario
+
+    return make_scenario(name=config.scenario, duration_s=config.duration_s,
+                         noise_pos_mm=float(table["noise_pos_mm"][i]), noise_ang_deg=float(table["noise_ang_deg"][i]),
+                         seed=int(table["flight_seed"][i]), impulse_force_N=tuple(table["impulse_force"][i]),
+                         impulse_torque_Nm=tuple(table["impulse_torque"][i]))
+
+
+@lru_cache(maxsize=4)
+def _setup(config_json: str):
+    """Parameters and the trimmed flight setup, once per process (the trim takes a second or two)."""
+    from .flight import setup
+
+    config = StudyConfig.model_validate_json(config_json)
+    params = load_params(config.preset, None, list(config.sets))
+    return params, setup(params)
+
+
+def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
+    """Fly one chunk (a fixed-size vmap batch; the last one padded) and return its per-flight results."""
+    import jax
+
+    from .flight import initial_states, simulate_batch
+    from .scenarios import Record, flight_inputs, impulse, summarize
+
+    config = StudyConfig.model_validate_json(config_json)
+    _, s = _setup(config_json)
+    table = flight_table(config)
+    first = chunk * config.chunk_size
+    index = np.arange(first, min(first + config.chunk_size, config.flights))
+    padded = np.resize(index, config.chunk_size)  # one compiled shape for every chunk
+    scenarios = [_scenario(config, table, int(i)) for i in padded]
+    n = len(scenarios)
+    vehicle, control = initial_states(s, (0.0, 0.0, 0.0))
+    stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
+    batched = lambda tree: jax.tree_util.tree_map(lambda a: np.broadcast_to(a, (n, *np.shape(a))), tree)  # noqa: E731
+    rec = simulate_batch(s, batched(vehicle), batched(control), stack([flight_inputs(s, sc) for sc in scenarios]),
+                         stack([impulse(sc) for sc in scenarios]))
+    rec = Record(*(np.asarray(a) for a in rec))
+    out = {k: [] for k in ("final_error_m", "arrival_time_s", "max_abs_roll_deg", "max_abs_pitch_deg", "crashed")}
+    for j in range(len(index)):
+        one = Record(*(a[j] for a in rec))
+        summary = summarize(s, scenarios[j], one, 0.0)
+        for k in out:
+            value = summary[k]
+            out[k].append(np.nan if value is None else value)
+    result = {k: np.asarray(v, dtype=bool if k == "crashed" else float) for k, v in out.items()}
+    result["flight"] = index
+    return result
+
+
+def _chunk_path(folder: Path, chunk: int) -> Path:
+    return folder / "chunks" / f"chunk-{chunk:05d}.nc"
+
+
+def _write_chunk(folder: Path, chunk: int, result: dict) -> None:
+    ds = xr.Dataset({k: ("flight", v) for k, v in result.items() if k != "flight"},
+                    coords={"flight": result["flight"]})
+    ds["crashed"] = ds.crashed.astype("i1")
+    write_netcdf(ds, _chunk_path(folder, chunk))
+
+
+# --------------------------------------------------------------------------- running
+
+
+def prepare(folder: Path, config: StudyConfig, force: bool = False) -> list[int]:
+    """Check or write DIR/study.json; return the chunks still to compute."""
+    folder = Path(folder)
+    stored = folder / "study.json"
+    record = {"config": config.model_dump(mode="json"), "wingbeat_version": __version__}
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        probe = folder / ".write-test"
+        probe.write_text("")
+        probe.unlink()
+    except OSError as exc:
+        raise InputError(f"--out: cannot write to {str(folder)!r} ({exc.strerror})") from None
+    if stored.is_file():
+        old = json.loads(stored.read_text())
+        if old.get("config") != record["config"]:
+            if not force:
+                raise InputError(f"--out: {str(folder)!r} holds a different study (see its study.json); "
+                                 "use another folder or --force to replace it")
+            shutil.rmtree(folder / "chunks", ignore_errors=True)
+            for name in ("results.nc", "summary.json", "success.png"):
+                (folder / name).unlink(missing_ok=True)
+    params = load_params(config.preset, None, list(config.sets))  # validates preset and --set now
+    record["parameters"] = params.model_dump(mode="json")
+    write_json(record, stored)
+    return [c for c in range(config.chunks) if not _chunk_path(folder, c).is_file()]
+
+
+def _client(workers: int | None, scheduler: str | None):
+    from distributed import Client, LocalCluster
+
+    if scheduler:
+        try:
+            return Client(scheduler, timeout="8s"), None
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InputError(f"--scheduler: cannot reach a Dask scheduler at {scheduler!r} ({type(exc).__name__})") from None
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
+    return Client(cluster), cluster
+
+
+def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler: str | None = None,
+              force: bool = False, progress: bool = True, log=print) -> dict:
+    """Compute the missing chunks, then write results.nc, summary.json and success.png."""
+    folder = Path(folder)
+    todo = prepare(folder, config, force)
+    done = config.chunks - len(todo)
+    if done:
+        log(f"resuming: {done} of {config.chunks} chunks already in {folder / 'chunks'}")
+    config_json = config.model_dump_json()
+    size = lambda c: min(config.chunk_size, config.flights - c * config.chunk_size)  # noqa: E731
+    bar = tqdm(total=config.flights, initial=sum(size(c) for c in range(config.chunks)) - sum(size(c) for c in todo),
+               unit="flight", disable=not progress, desc="flights")
+    if todo and (workers or scheduler):
+        from distributed import as_completed
+
+        client, cluster = _client(workers, scheduler)
+        try:
+            futures = {client.submit(run_chunk, config_json, c, retries=3, pure=False): c for c in todo}
+            for future in as_completed(futures):
+                c = futures[future]
+                _write_chunk(folder, c, future.result())
+                bar.update(size(c))
+        finally:
+            client.close()
+            if cluster is not None:
+                cluster.close()
+    else:
+        for c in todo:
+            _write_chunk(folder, c, run_chunk(config_json, c))
+            bar.update(size(c))
+    bar.close()
+    return finish(folder, config)
+
+
+# --------------------------------------------------------------------------- results
+
+
+def finish(folder: Path, config: StudyConfig) -> dict:
+    from .plots import study_figure
+
+    parts = [xr.load_dataset(_chunk_path(folder, c)) for c in range(config.chunks)]
+    ds = xr.concat(parts, dim="flight").sortby("flight")
+    table = flight_table(config)
+    ds["noise_pos_mm"] = ("flight", table["noise_pos_mm"], {"units": "mm"})
+    ds["noise_ang_deg"] = ("flight", table["noise_ang_deg"], {"units": "deg"})
+    ds["seed"] = ("flight", table["flight_seed"].astype("u4"))
+    ds["impulse_force_N"] = (("flight", "axis"), table["impulse_force"], {"units": "N", "frame": "body"})
+    ds["impulse_torque_Nm"] = (("flight", "axis"), table["impulse_torque"], {"units": "N m", "frame": "body"})
+    ds = ds.assign_coords(axis=["x", "y", "z"])
+    ds["success"] = (("flight",), (np.isfinite(ds.arrival_time_s.values) & (ds.crashed.values == 0)).astype("i1"))
+    for name, unit in (("final_error_m", "m"), ("arrival_time_s", "s"), ("max_abs_roll_deg", "deg"),
+                       ("max_abs_pitch_deg", "deg")):
+        ds[name].attrs["units"] = unit
+    ds.attrs.update({"study": config.model_dump_json(), "wingbeat_version": __version__,
+                     "success": f"arrived within {SUCCESS_RADIUS} m by the end, and no crash"})
+    write_netcdf(ds, folder / "results.nc")
+    summary = summarize_study(ds, config)
+    write_json(summary, folder / "summary.json")
+    study_figure(ds, summary, config.kind, folder / "success.png")
+    return summary
+
+
+def _stats(sub: xr.Dataset) -> dict:
+    ok = sub.success.values.astype(bool)
+    times = sub.arrival_time_s.values[ok]
+    return {"flights": int(sub.sizes["flight"]), "success_rate": float(ok.mean()),
+            "crashed": int(sub.crashed.values.sum()),
+            "median_arrival_s": float(np.median(times)) if len(times) else None,
+            "p95_arrival_s": float(np.percentile(times, 95)) if len(times) else None}
+
+
+def summarize_study(ds: xr.Dataset, config: StudyConfig) -> dict:
+    out = {"kind": config.kind, "scenario": config.scenario, "flights": config.flights, "runs": config.runs,
+           "seed": config.seed, "success": ds.attrs["success"]}
+    if config.kind == "noise":
+        out["pairs"] = [{"noise_pos_mm": p, "noise_ang_deg": a,
+                         **_stats(ds.where((ds.noise_pos_mm == p) & (ds.noise_ang_deg == a), drop=True))}
+                        for p, a in config.pairs]
+    else:
+        force = np.linalg.norm(ds.impulse_force_N.values, axis=1)
+        edges = np.linspace(*config.impulse_force_N, 6) if config.impulse_force_N[1] > config.impulse_force_N[0] else None
+        out["overall"] = _stats(ds)
+        if edges is not None:
+            bins = np.clip(np.digitize(force, edges[1:-1]), 0, len(edges) - 2)
+            out["by_force"] = [{"force_N": [float(edges[b]), float(edges[b + 1])],
+                                **_stats(ds.isel(flight=np.flatnonzero(bins == b)))}
+                               for b in range(len(edges) - 1) if (bins == b).any()]
+    return out
+
+
+def parse_levels(text: str, option: str) -> tuple[float, ...]:
+    items = [t for t in text.split(",") if t.strip()]
+    if not items:
+        raise InputError(f"{option}: give at least one level, e.g. 0,1,2")
+    try:
+        return tuple(float(t) for t in items)
+    except ValueError:
+        raise InputError(f"{option}: expected comma-separated numbers, got {text!r}") from None
+
+
+def parse_span(text: str, option: str) -> tuple[float, float]:
+    parts = text.split(":")
+    try:
+        lo, hi = (float(p) for p in parts)
+    except ValueError:
+        raise InputError(f"{option}: expected MIN:MAX, got {text!r}") from None
+    return lo, hi
+
+
+__all__ = ["StudyConfig", "make_config", "flight_table", "run_chunk", "run_study", "finish", "prepare",
+           "parse_levels", "parse_span"]

@@ -1,0 +1,111 @@
+"""Studies at scale: determinism across execution modes, resume after a kill, bad input."""
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import pytest
+import xarray as xr
+
+from wingbeat.cli import main
+from wingbeat.study import make_config, run_study
+
+TINY = dict(kind="noise", scenario="hover-takeoff", runs=2, seed=5, duration_s=1.2,
+            noise_pos_mm=(0.0, 2.0), noise_ang_deg=(1.0,), chunk_size=2)
+
+
+def _arrays(folder):
+    ds = xr.load_dataset(folder / "results.nc")
+    return {name: ds[name].values for name in ds.data_vars}
+
+
+def test_local_dask_cluster_gives_the_in_process_results(tmp_path):
+    config = make_config(**TINY)
+    run_study(tmp_path / "here", config, progress=False, log=lambda m: None)
+    run_study(tmp_path / "dask", config, workers=2, progress=False, log=lambda m: None)
+    here, there = _arrays(tmp_path / "here"), _arrays(tmp_path / "dask")
+    assert here.keys() == there.keys()
+    for name in here:
+        np.testing.assert_array_equal(here[name], there[name], err_msg=name)
+    assert len(here["final_error_m"]) == 4 and len(set(here["seed"])) == 4
+
+
+def test_a_killed_study_resumes_without_recomputing(tmp_path):
+    args = ["study", "noise", "--scenario", "hover-takeoff", "--noise-pos", "0,1,2", "--noise-ang", "0.5",
+            "--runs", "4", "--seed", "3", "--duration", "1.0", "--chunk-size", "2"]
+    cmd = [sys.executable, "-m", "wingbeat", *args]
+    killed = tmp_path / "killed"
+    proc = subprocess.Popen(cmd + ["--out", str(killed)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
+    chunks = killed / "chunks"
+    deadline = time.time() + 240
+    while time.time() < deadline and len(list(chunks.glob("chunk-*.nc"))) < 2:
+        time.sleep(0.05)
+    os.killpg(proc.pid, signal.SIGKILL)
+    proc.wait()
+    before = {p.name: p.stat().st_mtime_ns for p in chunks.glob("chunk-*.nc")}
+    assert 2 <= len(before) < 6, "kill the study mid-way: some chunks done, not all"
+    assert not (killed / "results.nc").exists()
+    assert main(args + ["--out", str(killed)]) == 0
+    after = {p.name: p.stat().st_mtime_ns for p in chunks.glob("chunk-*.nc")}
+    assert len(after) == 6 and all(after[name] == t for name, t in before.items())  # not recomputed
+    assert main(args + ["--out", str(tmp_path / "whole")]) == 0
+    a, b = _arrays(killed), _arrays(tmp_path / "whole")
+    for name in a:
+        np.testing.assert_array_equal(a[name], b[name], err_msg=name)
+
+
+def test_a_different_study_in_the_folder_is_refused_unless_forced(tmp_path, capsys):
+    base = ["study", "noise", "--scenario", "hover-takeoff", "--noise-pos", "0", "--noise-ang", "0",
+            "--runs", "1", "--duration", "0.5", "--out", str(tmp_path)]
+    assert main(base + ["--seed", "1"]) == 0
+    capsys.readouterr()
+    assert main(base + ["--seed", "2"]) == 2
+    assert "different study" in capsys.readouterr().err
+    assert main(base + ["--seed", "2", "--force"]) == 0
+    assert json.loads((tmp_path / "study.json").read_text())["config"]["seed"] == 2
+
+
+def test_perturbation_study_draws_impulses_within_the_ranges(tmp_path):
+    config = make_config(kind="perturbation", scenario="perturbation", runs=4, seed=9, duration_s=1.1,
+                         impulse_force_N=(0.05, 0.2), impulse_torque_Nm=(0.0, 0.01), chunk_size=4)
+    summary = run_study(tmp_path, config, progress=False, log=lambda m: None)
+    ds = xr.load_dataset(tmp_path / "results.nc")
+    force = np.linalg.norm(ds.impulse_force_N.values, axis=1)
+    torque = np.linalg.norm(ds.impulse_torque_Nm.values, axis=1)
+    assert np.all((force >= 0.05) & (force <= 0.2)) and np.all(torque <= 0.01)
+    assert len(set(np.round(force, 9))) == 4
+    assert summary["overall"]["flights"] == 4 and (tmp_path / "success.png").is_file()
+
+
+@pytest.mark.parametrize("args, field", [
+    (["noise", "--noise-pos", "", "--noise-ang", "1", "--runs", "2"], "--noise-pos"),
+    (["noise", "--noise-pos", "1,-2", "--noise-ang", "1", "--runs", "2"], "--noise-pos"),
+    (["noise", "--noise-pos", "1", "--noise-ang", "1", "--runs", "0"], "--runs"),
+    (["noise", "--noise-pos", "1", "--noise-ang", "x", "--runs", "2"], "--noise-ang"),
+    (["perturbation", "--impulse-force", "0.3:0.1", "--impulse-torque", "0:0", "--runs", "2"], "--impulse-force"),
+])
+def test_bad_study_input_is_one_line_and_exit_2(tmp_path, capsys, args, field):
+    assert main(["study", *args, "--out", str(tmp_path / "s")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and field in err
+
+
+def test_unreachable_scheduler_fails_fast(tmp_path, capsys):
+    t = time.time()
+    code = main(["study", "noise", "--noise-pos", "0", "--noise-ang", "0", "--runs", "1", "--duration", "0.5",
+                 "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path)])
+    assert code == 2 and time.time() - t < 10 + 5  # the 8 s connect timeout plus the trim
+    assert "--scheduler" in capsys.readouterr().err
+
+
+def test_unwritable_folder_is_refused(tmp_path, capsys):
+    blocker = tmp_path / "a-file"
+    blocker.write_text("not a folder")  # even root cannot make a folder inside a file
+    code = main(["study", "noise", "--noise-pos", "0", "--noise-ang", "0", "--runs", "1",
+                 "--out", str(blocker / "study")])
+    assert code == 2 and "--out" in capsys.readouterr().err
