@@ -160,8 +160,39 @@ def bench_flight():
     print(f"  {n} flights, vmap, {len(jax.devices())} devices  {sharded:8.2f} s   -> {n * 6 / sharded:,.0f} vehicle-s per s")
 
 
+def bench_study(tmp):
+    """Flights per second of noise studies (target-seek, 6 s, 2 mm / 1 deg) in-process and on 2 Dask workers."""
+    from wingbeat.study import make_config, run_study
+
+    def study(n, chunk, name, **kw):
+        config = make_config(kind="noise", scenario="target-seek", runs=n, seed=1, noise_pos_mm=(2.0,),
+                             noise_ang_deg=(1.0,), chunk_size=chunk)
+        t = time.perf_counter()
+        run_study(os.path.join(tmp, name), config, progress=False, log=lambda m: None, **kw)
+        return time.perf_counter() - t
+
+    print("studies: target-seek 6 s flights with 2 mm / 1 deg noise, in chunks of up to 128 flights")
+    rows = []
+    for n in (1, 64, 1024):
+        chunk = min(n, 128)
+        study(chunk, chunk, f"warm-{n}")  # compile this batch shape first
+        seconds = study(n, chunk, f"in-process-{n}")
+        rows.append((n, seconds))
+        print(f"  {n:5d} flights, in-process      {seconds:8.2f} s   {n / seconds:7.1f} flights/s   "
+              f"{seconds / n * 1e3:7.1f} ms per flight")
+    seconds = study(1024, 128, "cluster-1024", workers=2)
+    print(f"   1024 flights, 2-worker cluster {seconds:7.2f} s   {1024 / seconds:7.1f} flights/s   "
+          "(includes starting the cluster and compiling on each worker)")
+    (n1, t1), (n2, t2), (n3, t3) = rows
+    print(f"  cost growth: 64 -> 1024 flights is {t3 / t2:.1f} x the time for 16 x the flights (linear: 16)")
+
+
 if __name__ == "__main__":
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
+    import tempfile
+
     bench_force_map()
     bench_flight()
+    with tempfile.TemporaryDirectory() as tmp:
+        bench_study(tmp)

@@ -63,7 +63,7 @@ def _step(model, target, yaw_deg=0.0, roll_deg=0.0, climb=0.0):
     m = Measurement(jnp.zeros(3), jnp.array([deg(roll_deg), 0.0, deg(yaw_deg)]))
     past = jnp.tile(jnp.concatenate([jnp.zeros(3), m.angles]), (4, 1))
     past = past.at[:, 2].set(-climb * model.dt * jnp.arange(4, 0, -1))
-    s = _state(model)._replace(past=past)
+    s = _state(model)._replace(past=past, roll=jnp.asarray(deg(roll_deg)))  # it has seen this roll a while
     return step(model, s, m, Reference(jnp.asarray(target, float), jnp.zeros(())))
 
 
@@ -90,6 +90,15 @@ def test_lift_controller_limits_stiffness(model):
     assert float(cmd.k_rot[0]) == pytest.approx(model.k_nominal + model.k_unit * model.vz_Kp * model.V_V)
     _, cmd, _ = _step(model, [0.0, 0.0, -5.0], climb=1.0)  # climbing while it should sink: stiffest
     assert float(cmd.k_rot[0]) == pytest.approx(model.k_max)
+
+
+def test_roll_filter_smooths_what_eq_38_sees(model):
+    m = Measurement(jnp.zeros(3), jnp.array([deg(1.0), 0.0, 0.0]))
+    s = _state(model)._replace(past=jnp.tile(jnp.concatenate([jnp.zeros(3), m.angles]), (4, 1)))
+    s, _, diag = step(model, s, m, Reference(jnp.zeros(3), jnp.zeros(())))
+    alpha = model.dt / (model.roll_filter + model.dt)
+    assert float(s.roll) == pytest.approx(alpha * deg(1.0))  # one tick of a first-order low-pass
+    assert float(diag.gamma) == pytest.approx(1 - 100 * alpha * deg(1.0))
 
 
 def test_roll_attenuation_applies_while_flying(model):

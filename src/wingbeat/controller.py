@@ -52,6 +52,7 @@ class ControllerModel(NamedTuple):
     psi0_unit: float
     psi0_max: float
     eta: float
+    roll_filter: float
     slow_radius: float
     hold_error: float
     hold_speed: float
@@ -70,7 +71,7 @@ def controller_model(params: Params) -> ControllerModel:
     return ControllerModel(
         1.0 / c.rate_hz, c.pitch_Kp, c.pitch_Ki, rad(c.beta_max_deg), c.V_V, c.vz_Kp, c.z_Kp, c.z_Ki,
         c.z_Kd, c.k_unit, c.k_nominal, c.k_min, c.k_max, c.V_H, c.steer_Kp, rad(c.steer_min_deg), rad(c.steer_release_deg),
-        c.vh_Kp, c.h_Kp, c.h_Ki, c.h_Kd, rad(c.psi0_unit_deg), rad(c.psi0_max_deg), c.eta,
+        c.vh_Kp, c.h_Kp, c.h_Ki, c.h_Kd, rad(c.psi0_unit_deg), rad(c.psi0_max_deg), c.eta, c.roll_filter_s,
         c.slow_radius, c.hold_error, c.hold_speed, c.release_error, c.steer_radius)
 
 
@@ -81,6 +82,7 @@ class ControllerState(NamedTuple):
     h_hold: jnp.ndarray          # horizontal controller in position mode
     h_integral: jnp.ndarray      # int (along-axis error) dt [m s]
     steering: jnp.ndarray        # thrust controller steering
+    roll: jnp.ndarray            # roll low-passed for Eq 38 [rad]
     past: jnp.ndarray            # the last stroke cycle's measurements (position, angles), oldest first, (n, 6)
 
 
@@ -111,7 +113,7 @@ def initial_state(model: ControllerModel, position, beta_trim, k_trim, psi0_trim
     position = jnp.asarray(position, float)
     return ControllerState(held(-beta_trim, model.pitch_Ki), jnp.asarray(True),
                            held(model.k_nominal - k_trim, model.k_unit * model.z_Ki), jnp.asarray(True),
-                           held(-psi0_trim, model.psi0_unit * model.h_Ki), jnp.asarray(False),
+                           held(-psi0_trim, model.psi0_unit * model.h_Ki), jnp.asarray(False), jnp.zeros(()),
                            jnp.tile(jnp.concatenate([position, jnp.zeros(3)]), (samples, 1)))
 
 
@@ -160,6 +162,7 @@ def step(model: ControllerModel, s: ControllerState, m: Measurement, ref: Refere
     past, mean = stroke_average(s.past, m)
     velocity = (m.position - s.past[0, :3]) / (s.past.shape[0] * model.dt)  # change of the mean per tick
     position, (roll, pitch, yaw) = mean[:3], mean[3:]
+    roll = s.roll + model.dt / (model.roll_filter + model.dt) * (roll - s.roll)  # for Eq 38 only
 
     z_hold, z_integral, u_z = hybrid(model, ref.target[2] - position[2], velocity[2], s.z_hold,
                                      s.z_integral, model.V_V, model.vz_Kp, model.z_Kp, model.z_Ki, model.z_Kd)
@@ -184,6 +187,6 @@ def step(model: ControllerModel, s: ControllerState, m: Measurement, ref: Refere
     gamma, attenuation = roll_attenuation(model, roll)
     psi_0 = psi_0 * attenuation
 
-    state = ControllerState(pitch_integral, z_hold, z_integral, h_hold, h_integral, steering, past)
+    state = ControllerState(pitch_integral, z_hold, z_integral, h_hold, h_integral, steering, roll, past)
     command = Command(k_rot * jnp.ones(2), psi_0, beta)
     return state, command, Diagnostics(velocity, deviation, steering, z_hold, h_hold, gamma)

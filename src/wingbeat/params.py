@@ -144,6 +144,7 @@ class Controller(Section):
     psi0_max_deg: float = _unit("deg", "set-point limit (Section 6.3)", default=15.0, gt=0, lt=90)
     psi0_crossover: float = _unit("rad/s", "set-point filter crossover (not printed)", default=40.0, gt=0)
     eta: float = _unit("1/rad", "roll attenuation gain of Eq 38", default=100.0, ge=0)
+    roll_filter_s: float = _unit("s", "time constant of the low-pass on the roll that Eq 38 sees (not printed)", default=0.5, ge=0)
     # hybrid switching (Sections 6.2-6.3), shared by the vertical and horizontal controllers
     slow_radius: float = _unit("m", "reference speed falls linearly to 0 within this distance", default=0.1, gt=0)
     hold_error: float = _unit("m", "switch to position control below this error (Section 6.2)", default=0.01, gt=0)

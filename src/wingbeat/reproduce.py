@@ -173,6 +173,40 @@ def flight_section(out: Path, log=print) -> str:
     return "\n".join(lines)
 
 
+NOISE_STUDY = dict(kind="noise", scenario="target-seek", runs=20, seed=2012, duration_s=12.0,
+                   noise_pos_mm=(0.0, 1.0, 2.0, 4.0), noise_ang_deg=(0.0, 0.5, 1.0, 2.0), chunk_size=64)
+
+
+def noise_section(out: Path, log=print) -> str:
+    """The Section 7.4 claim at scale: a 4 x 4 grid of noise levels, 20 seeded flights each."""
+    from .study import make_config, run_study
+
+    config = make_config(**NOISE_STUDY)
+    log(f"Section 7.4 at scale: {config.flights} noisy target-seek flights")
+    summary = run_study(out / "noise-study", config, progress=False, log=log)
+    pairs = summary["pairs"]
+    pos, ang = config.noise_pos_mm, config.noise_ang_deg
+    rate = {(p["noise_pos_mm"], p["noise_ang_deg"]): p["success_rate"] for p in pairs}
+    lines = ["| position noise [mm] \\ angle noise [deg] | " + " | ".join(f"{a:g}" for a in ang) + " |",
+             "|---|" + "---|" * len(ang)]
+    for p in pos:
+        lines.append(f"| {p:g} | " + " | ".join(f"{rate[(p, a)]:.0%}" for a in ang) + " |")
+    ok = [(p, a) for (p, a), r in rate.items() if r >= 0.95]
+    best_pos = max((p for p, a in ok if a == 0.0), default=None)
+    best_ang = max((a for p, a in ok if p == 0.0), default=None)
+    at_paper = rate.get((2.0, 1.0))
+    medians = {(p["noise_pos_mm"], p["noise_ang_deg"]): p["median_arrival_s"] for p in pairs}
+    answer = (f"Reached (within 5 cm, by t = {config.duration_s:g} s, no crash) at least 95 % of the time: "
+              f"{', '.join(f'{p:g} mm / {a:g} deg' for p, a in sorted(ok)) or 'no noise pair'}.  "
+              f"Position noise alone: up to {'none' if best_pos is None else f'{best_pos:g} mm'}; angle noise alone: "
+              f"up to {'none' if best_ang is None else f'{best_ang:g} deg'}.  At the paper's 2 mm / 1 deg: "
+              f"{at_paper:.0%} (median arrival {medians[(2.0, 1.0)] or float('nan'):.1f} s); the paper says it "
+              "\"can handle\" that much.")
+    return "\n".join(lines) + "\n\n" + answer + (f"\n\n{config.runs} flights per cell, {config.duration_s:g} s each (our "
+                                                 "target-seek needs about 7-9 s to arrive), seed "
+                                                 f"{config.seed}; files in `noise-study/`.")
+
+
 def run(out: Path, log=print) -> Path:
     """Write figures, the force map and report.md under ``out``; return the report's path."""
     out = Path(out)
@@ -194,8 +228,9 @@ def run(out: Path, log=print) -> Path:
     log("Fitting b_psi to the printed numbers for a range of J_psi")
     profile = calibration_profile(load_params("mahjoubi2012-printed"))
     flights = flight_section(out, log)
+    noise = noise_section(out, log)
     text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile,
-                         flights=flights, seconds=time.perf_counter() - t0)
+                         flights=flights, noise=noise, seconds=time.perf_counter() - t0)
     write_text(text, out / "report.md")
     log(f"wrote {out / 'report.md'}")
     return out / "report.md"
@@ -231,12 +266,17 @@ J_psi = 1e-9 kg m^2 and the b_psi fitted at it.
 
 Why the turns are slow and drift: see docs/reproduction.md, "Section 7".
 
+## Section 7.4 at scale: success rate over noise levels
+
+{noise}
+
 ## Files
 
 - `fig06_stroke.png`, `fig07_stiffness.png`, `fig08_setpoint.png`: one periodic stroke cycle (Figs 6-8).
 - `fig09_forcemap.png`, `fig10_sections.png`: mean lift and thrust over (psi_0, k_rot) (Figs 9-10).
 - `forcemap.nc`: the 101 x 61 map (netCDF, dims k_rot [N m/rad] and psi0 [deg]).
 - `flight/<experiment>/`: `trajectory.nc`, `figure.png` (the eight panels of Figs 13-17) and `summary.json`.
+- `noise-study/`: `results.nc` (one record per flight), `summary.json`, `success.png`, and the chunks.
 
 Generated in {seconds:.0f} s.
 """

@@ -136,12 +136,11 @@ def _scenario(config: StudyConfig, table, i: int):
 
 
 @lru_cache(maxsize=4)
-def _setup(config_json: str):
+def _setup(preset: str, sets: tuple[str, ...]):
     """Parameters and the trimmed flight setup, once per process (the trim takes a second or two)."""
     from .flight import setup
 
-    config = StudyConfig.model_validate_json(config_json)
-    params = load_params(config.preset, None, list(config.sets))
+    params = load_params(preset, None, list(sets))
     return params, setup(params)
 
 
@@ -153,7 +152,7 @@ def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
     from .scenarios import Record, flight_inputs, impulse, summarize
 
     config = StudyConfig.model_validate_json(config_json)
-    _, s = _setup(config_json)
+    _, s = _setup(config.preset, config.sets)
     table = flight_table(config)
     first = chunk * config.chunk_size
     index = np.arange(first, min(first + config.chunk_size, config.flights))
