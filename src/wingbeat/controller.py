@@ -66,13 +66,14 @@ def samples_per_cycle(params: Params) -> int:
 
 
 def controller_model(params: Params) -> ControllerModel:
+    """The controller's constants in SI and radians: each field from the parameter of that name,
+    or from ``<name>_deg`` converted."""
     c = params.controller
-    rad = math.radians
-    return ControllerModel(
-        1.0 / c.rate_hz, c.pitch_Kp, c.pitch_Ki, rad(c.beta_max_deg), c.V_V, c.vz_Kp, c.z_Kp, c.z_Ki,
-        c.z_Kd, c.k_unit, c.k_nominal, c.k_min, c.k_max, c.V_H, c.steer_Kp, rad(c.steer_min_deg), rad(c.steer_release_deg),
-        c.vh_Kp, c.h_Kp, c.h_Ki, c.h_Kd, rad(c.psi0_unit_deg), rad(c.psi0_max_deg), c.eta, c.roll_filter_s,
-        c.slow_radius, c.hold_error, c.hold_speed, c.release_error, c.steer_radius)
+    values = {"dt": 1.0 / c.rate_hz, "roll_filter": c.roll_filter_s}
+    for name in ControllerModel._fields:
+        if name not in values:
+            values[name] = math.radians(getattr(c, f"{name}_deg")) if hasattr(c, f"{name}_deg") else getattr(c, name)
+    return ControllerModel(**values)
 
 
 class ControllerState(NamedTuple):
