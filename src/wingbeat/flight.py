@@ -121,6 +121,7 @@ def _wing_trim(params: Params, steps: int):
     k_trim = brentq(excess_lift, c.k_min, c.k_max, xtol=1e-12, rtol=1e-12)
     state = periodic(k_trim).state
     _, phi, psi, _, f = cycle_history_jit(wm, k_trim, 0.0, state, steps=steps)
+
     def pitch_moment(beta):
         return float(mean_wrench_at_trim(vm, phi + beta, psi, f.lift, f.thrust)[1][1])
 
