@@ -256,15 +256,15 @@ def _simulate(vm: VehicleModel, cm: ControllerModel, crash_cos_tilt, vehicle: Ve
         index, target, pitch_ref, noise = xs
         m = measure(state, noise)
         ctrl, cmd, diag = control_step(cm, ctrl, m, Reference(target, pitch_ref))
-        t0 = index * dt
+        t = index * dt + jnp.arange(steps_per_tick) * h
+        overlap = jnp.clip(jnp.minimum(t + h, impulse.start + impulse.duration)
+                           - jnp.maximum(t, impulse.start), 0.0, h) / h  # exact impulse per step
 
-        def substep(st, i):
-            t = t0 + i * h
-            overlap = jnp.clip(jnp.minimum(t + h, impulse.start + impulse.duration)
-                               - jnp.maximum(t, impulse.start), 0.0, h) / h  # exact impulse per step
-            return rk4_step(vm, t, st, h, cmd, tuple(overlap * impulse.force), tuple(overlap * impulse.torque)), None
+        def substep(st, xs):
+            ti, push = xs
+            return rk4_step(vm, ti, st, h, cmd, tuple(push * impulse.force), tuple(push * impulse.torque)), None
 
-        new, _ = lax.scan(substep, flatten(state), jnp.arange(steps_per_tick))
+        new, _ = lax.scan(substep, flatten(state), (t, overlap))
         new = unflatten(new)
         b = state.body
         rec = Record(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)),
