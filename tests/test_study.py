@@ -34,6 +34,21 @@ def test_local_dask_cluster_gives_the_in_process_results(tmp_path):
     assert len(here["final_error_m"]) == 4 and len(set(here["seed"])) == 4
 
 
+def test_a_worker_that_dies_mid_chunk_has_its_chunk_retried(tmp_path, monkeypatch):
+    from wingbeat.study import FAULT_ONCE
+
+    marker = tmp_path / "killed-a-worker"
+    monkeypatch.setenv(FAULT_ONCE, str(marker))  # inherited by the cluster's worker processes
+    config = make_config(**TINY)
+    run_study(tmp_path / "dask", config, workers=2, progress=False, log=lambda m: None)
+    monkeypatch.delenv(FAULT_ONCE)
+    assert marker.is_file()  # one worker did die, inside a chunk
+    run_study(tmp_path / "here", config, progress=False, log=lambda m: None)
+    here, there = _arrays(tmp_path / "here"), _arrays(tmp_path / "dask")
+    for name in here:
+        np.testing.assert_array_equal(here[name], there[name], err_msg=name)
+
+
 def test_a_killed_study_resumes_without_recomputing(tmp_path):
     args = ["study", "noise", "--scenario", "hover-takeoff", "--noise-pos", "0,1,2", "--noise-ang", "0.5",
             "--runs", "4", "--seed", "3", "--duration", "1.0", "--chunk-size", "2"]

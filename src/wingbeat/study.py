@@ -144,9 +144,19 @@ def _setup(preset: str, sets: tuple[str, ...]):
     return params, setup(params)
 
 
+FAULT_ONCE = "WINGBEAT_TEST_KILL_WORKER_ONCE"  # a marker path: the first chunk to see it kills its process
+
+
 def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
     """Fly one chunk (a fixed-size vmap batch; the last one padded) and return its per-flight results."""
+    import os
+
     import jax
+
+    marker = os.environ.get(FAULT_ONCE)
+    if marker and not os.path.exists(marker):  # fault injection for the tests: a worker dies mid-chunk
+        Path(marker).write_text(str(chunk))
+        os._exit(1)
 
     from .flight import initial_states, simulate_batch
     from .scenarios import Record, flight_inputs, impulse, summarize
