@@ -234,7 +234,7 @@ def _client(workers: int | None, scheduler: str | None):
     if scheduler:
         try:
             return Client(scheduler, timeout="8s"), None
-        except (OSError, TimeoutError, ValueError) as exc:
+        except Exception as exc:  # refused, timed out, not a scheduler (garbage handshake): all the address's fault
             raise InputError(f"--scheduler: cannot reach a Dask scheduler at {scheduler!r} ({type(exc).__name__})") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
     return Client(cluster), cluster
@@ -250,12 +250,12 @@ def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler
         log(f"resuming: {done} of {config.chunks} chunks already in {folder / 'chunks'}")
     config_json = config.model_dump_json()
     size = lambda c: min(config.chunk_size, config.flights - c * config.chunk_size)  # noqa: E731
-    bar = tqdm(total=config.flights, initial=sum(size(c) for c in range(config.chunks)) - sum(size(c) for c in todo),
-               unit="flight", disable=not progress, desc="flights")
-    if todo and (workers or scheduler):
+    client, cluster = _client(workers, scheduler) if todo and (workers or scheduler) else (None, None)
+    bar = tqdm(total=config.flights, initial=config.flights - sum(size(c) for c in todo), unit="flight",
+               disable=not progress, desc="flights")
+    if client is not None:
         from distributed import as_completed
 
-        client, cluster = _client(workers, scheduler)
         try:
             futures = {client.submit(run_chunk, config_json, c, retries=3, pure=False): c for c in todo}
             for future in as_completed(futures):
