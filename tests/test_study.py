@@ -114,7 +114,7 @@ def test_unreachable_scheduler_fails_fast(tmp_path, capsys):
     t = time.time()
     code = main(["study", "noise", "--noise-pos", "0", "--noise-ang", "0", "--runs", "1", "--duration", "0.5",
                  "--scheduler", "tcp://127.0.0.1:9", "--out", str(tmp_path)])
-    assert code == 2 and time.time() - t < 10 + 5  # the 8 s connect timeout plus the trim
+    assert code == 2 and time.time() - t < 10  # a 5 s connect timeout: a clear error, no hang
     assert "--scheduler" in capsys.readouterr().err
 
 

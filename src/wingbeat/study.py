@@ -233,7 +233,7 @@ def _client(workers: int | None, scheduler: str | None):
 
     if scheduler:
         try:
-            return Client(scheduler, timeout="8s"), None
+            return Client(scheduler, timeout="5s"), None
         except Exception as exc:  # refused, timed out, not a scheduler (garbage handshake): all the address's fault
             raise InputError(f"--scheduler: cannot reach a Dask scheduler at {scheduler!r} ({type(exc).__name__})") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
