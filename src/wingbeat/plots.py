@@ -115,25 +115,33 @@ def flight_figure(ds: xr.Dataset, path: Path, title: str | None = None) -> Path:
     scenario = json.loads(ds.attrs["scenario"])["name"]
     t = ds.time.values
     pos, tgt, ang = ds.position, ds.target, ds.angles_deg
+    n = int(ds.attrs.get("samples_per_stroke", 1))
+
+    def stroke_mean(x):  # the body shakes at the wing beat: lines are means over one stroke
+        x = np.asarray(x)
+        return np.convolve(x, np.ones(n) / n, mode="same") if n > 1 else x
+
     fig, ax = plt.subplots(4, 2, figsize=(11, 11), sharex=True)
     ax = ax.ravel()
     for i, (name, style) in enumerate((("X", "C0"), ("Y", "C1"))):
-        ax[0].plot(t, pos[:, i], style, label=name)
+        ax[0].plot(t, stroke_mean(pos[:, i]), style, label=name)
         ax[0].plot(t, tgt[:, i], style + "--", lw=0.8)
     ax[0].set_ylabel("a  X, Y [m]")
-    ax[1].plot(t, pos[:, 2], "C2", label="Z")
+    ax[1].plot(t, stroke_mean(pos[:, 2]), "C2", label="Z")
     ax[1].plot(t, tgt[:, 2], "C2--", lw=0.8, label="reference")
     ax[1].set_ylabel("b  Z [m]")
-    ax[2].plot(t, ang[:, 1], "C0", label="pitch")
+
+    ax[2].plot(t, ang[:, 1], "C0", lw=0.5, alpha=0.35)
+    ax[2].plot(t, stroke_mean(ang[:, 1]), "C0", label="pitch (stroke mean)")
     ax[2].plot(t, ds.pitch_ref_deg, "k--", lw=0.8, label="pitch reference")
     if scenario in ("target-seek", "perturbation"):  # Figs 15-17: c pitch and roll, d yaw
-        ax[2].plot(t, ang[:, 0], "C3", label="roll")
+        ax[2].plot(t, stroke_mean(ang[:, 0]), "C3", label="roll")
         ax[3].plot(t, ang[:, 2], "C1", label="yaw")
         ax[2].set_ylabel("c  pitch, roll [deg]")
         ax[3].set_ylabel("d  yaw [deg]")
     else:  # Figs 13-14: c pitch, d yaw and roll
         ax[3].plot(t, ang[:, 2], "C1", label="yaw")
-        ax[3].plot(t, ang[:, 0], "C3", label="roll")
+        ax[3].plot(t, stroke_mean(ang[:, 0]), "C3", label="roll")
         ax[2].set_ylabel("c  pitch [deg]")
         ax[3].set_ylabel("d  yaw, roll [deg]")
     ax[4].plot(t, ds.beta_deg, "C4")

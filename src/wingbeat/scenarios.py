@@ -270,6 +270,7 @@ def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record) ->
                     coords={"time": ("time", t, {"units": "s"}), "axis": list(xyz), "angle": list(ang), "wing": list(side)})
     ds.attrs.update({"scenario": scenario.model_dump_json(), "parameters": params.model_dump_json(),
                      "wingbeat_version": __version__, "step_s": setup.controller.dt / setup.steps_per_tick,
+                     "samples_per_stroke": setup.samples,
                      "steps_per_cycle": setup.steps_per_tick * setup.samples})
     return ds
 
