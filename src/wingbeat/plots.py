@@ -118,8 +118,8 @@ def flight_figure(ds: xr.Dataset, path: Path, title: str | None = None) -> Path:
     n = int(ds.attrs.get("samples_per_stroke", 1))
 
     def stroke_mean(x):  # the body shakes at the wing beat: lines are means over one stroke
-        x = np.asarray(x)
-        return np.convolve(x, np.ones(n) / n, mode="same") if n > 1 else x
+        x = np.pad(np.asarray(x, float), (n // 2, n - 1 - n // 2), mode="edge")
+        return np.convolve(x, np.ones(n) / n, mode="valid")
 
     fig, ax = plt.subplots(4, 2, figsize=(11, 11), sharex=True)
     ax = ax.ravel()
