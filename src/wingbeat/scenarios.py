@@ -138,11 +138,12 @@ def fly(setup: Setup, scenario: Scenario) -> tuple[Record, float]:
     return rec, time.perf_counter() - start
 
 
-def fly_batch(setup: Setup, scenarios: list[Scenario]) -> Record:
+def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True) -> Record:
     """Many flights of one length and kind in one vmap call; records get a leading flight axis.
 
-    With several JAX devices (on CPU: ``XLA_FLAGS=--xla_force_host_platform_device_count=N``) the
-    flights are split across them when their number divides evenly.
+    With several JAX devices (on CPU: ``XLA_FLAGS=--xla_force_host_platform_device_count=N``) and
+    ``split``, the flights are divided among them when their number divides evenly.  A flight's
+    numbers can then differ in the last bit from an unsplit run (other vector widths).
     """
     import jax
     from jax.sharding import Mesh, NamedSharding, PartitionSpec
@@ -154,7 +155,7 @@ def fly_batch(setup: Setup, scenarios: list[Scenario]) -> Record:
     args = (batched(vehicle), batched(control), stack([flight_inputs(setup, sc) for sc in scenarios]),
             stack([impulse(sc) for sc in scenarios]))
     devices = jax.devices()
-    if len(devices) > 1 and n % len(devices) == 0:
+    if split and len(devices) > 1 and n % len(devices) == 0:
         args = jax.device_put(args, NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights")))
     rec = simulate_batch(setup, *args)
     return Record(*(np.asarray(a) for a in rec))

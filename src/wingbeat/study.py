@@ -151,16 +151,12 @@ def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
     """Fly one chunk (a fixed-size vmap batch; the last one padded) and return its per-flight results."""
     import os
 
-    import jax
+    from .scenarios import Record, fly_batch, summarize
 
     marker = os.environ.get(FAULT_ONCE)
     if marker and not os.path.exists(marker):  # fault injection for the tests: a worker dies mid-chunk
         Path(marker).write_text(str(chunk))
         os._exit(1)
-
-    from .flight import initial_states, simulate_batch
-    from .scenarios import Record, flight_inputs, impulse, summarize
-
     config = StudyConfig.model_validate_json(config_json)
     _, s = _setup(config.preset, config.sets)
     table = flight_table(config)
@@ -168,13 +164,7 @@ def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
     index = np.arange(first, min(first + config.chunk_size, config.flights))
     padded = np.resize(index, config.chunk_size)  # one compiled shape for every chunk
     scenarios = [_scenario(config, table, int(i)) for i in padded]
-    n = len(scenarios)
-    vehicle, control = initial_states(s, (0.0, 0.0, 0.0))
-    stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
-    batched = lambda tree: jax.tree_util.tree_map(lambda a: np.broadcast_to(a, (n, *np.shape(a))), tree)  # noqa: E731
-    rec = simulate_batch(s, batched(vehicle), batched(control), stack([flight_inputs(s, sc) for sc in scenarios]),
-                         stack([impulse(sc) for sc in scenarios]))
-    rec = Record(*(np.asarray(a) for a in rec))
+    rec = fly_batch(s, scenarios, split=False)  # one device: a split batch can differ in the last bit
     out = {k: [] for k in ("final_error_m", "arrival_time_s", "max_abs_roll_deg", "max_abs_pitch_deg", "crashed")}
     for j in range(len(index)):
         one = Record(*(a[j] for a in rec))
