@@ -1,7 +1,6 @@
 """Closed-loop flights (Section 7): the experiments' acceptance numbers, numerics and the CLI."""
 
 import json
-import math
 
 import jax.numpy as jnp
 import numpy as np

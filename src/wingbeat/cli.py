@@ -141,6 +141,9 @@ def calibrate(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_
 
 SCENARIO_OPTIONS = {"target_m": "--target", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang",
                     "seed": "--seed", "duration_s": "--duration", "name": "SCENARIO"}
+STUDY_OPTIONS = {"noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
+                 "impulse_force_N": "--impulse-force", "impulse_torque_Nm": "--impulse-torque",
+                 "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario"}
 
 
 def _target(text: Optional[str]):
@@ -178,11 +181,7 @@ def fly(
               "duration_s": duration}
     if (tgt := _target(target)) is not None:
         fields["target_m"] = tgt
-    try:
-        sc = make_scenario(**fields)
-    except InputError as exc:
-        field = str(exc).split(":", 1)[0]
-        raise InputError(f"{SCENARIO_OPTIONS.get(field, field)}:{str(exc).split(':', 1)[1]}") from None
+    sc = make_scenario(SCENARIO_OPTIONS, **fields)
     p = _params(preset, config, set_)
     _writable(out / "summary.json")
     summary = run_and_write(p, flight_setup(p), sc, out)
@@ -215,7 +214,7 @@ def _run_study(out: Path, workers, scheduler, force, **fields) -> None:
         raise InputError(f"--workers: need at least 1 worker (got {workers})")
     if workers and scheduler:
         raise InputError("--workers, --scheduler: give one or the other")
-    config = make_config(**fields)
+    config = make_config(STUDY_OPTIONS, **fields)
     summary = run_study(out, config, workers=workers, scheduler=scheduler, force=force,
                         log=lambda m: typer.echo(m, err=True))
     typer.echo(f"wrote {out}/results.nc, summary.json, success.png ({config.flights} flights)")

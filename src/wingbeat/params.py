@@ -14,9 +14,9 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
-from .errors import InputError
+from .errors import InputError, validated
 
 DEFAULT_PRESET = "mahjoubi2012"
 
@@ -246,13 +246,7 @@ def _merge(base: dict[str, Any], extra: dict[str, Any]) -> dict[str, Any]:
 
 
 def _validate(data: dict[str, Any]) -> Params:
-    try:
-        return Params.model_validate(data)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = ".".join(str(p) for p in err["loc"] if not str(p).startswith(("literal[", "PlanformTable")))
-        msg = err["msg"].removeprefix("Value error, ")
-        raise InputError(f"{loc}: {msg} (got {err.get('input')!r})") from None
+    return validated(Params, data)
 
 
 def preset_names() -> list[str]:

@@ -13,11 +13,11 @@ from typing import Literal
 
 import numpy as np
 import xarray as xr
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from . import __version__
-from .errors import InputError
-from .flight import CRASH_DIVERGED, CRASH_TILT, Impulse, Inputs, Record, Setup, initial_states, simulate, simulate_batch
+from .errors import validated
+from .flight import CRASH_TILT, Impulse, Inputs, Record, Setup, initial_states, simulate, simulate_batch
 from .params import Params
 
 SCENARIOS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation")
@@ -77,14 +77,9 @@ class Scenario(BaseModel):
         return self.name == "perturbation"
 
 
-def make_scenario(**fields) -> Scenario:
-    """A validated :class:`Scenario`; a bad field is an InputError naming it and its rule."""
-    try:
-        return Scenario(**fields)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        loc = ".".join(str(p) for p in err["loc"]) or "scenario"
-        raise InputError(f"{loc}: {err['msg'].removeprefix('Value error, ')} (got {err.get('input')!r})") from None
+def make_scenario(names: dict[str, str] | None = None, **fields) -> Scenario:
+    """A validated :class:`Scenario`; a bad field is an InputError naming it (or ``names[field]``) and its rule."""
+    return validated(Scenario, fields, names)
 
 
 def ticks(setup: Setup, scenario: Scenario) -> int:

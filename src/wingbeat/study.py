@@ -26,7 +26,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator
 from tqdm.auto import tqdm
 
 from . import __version__
-from .errors import InputError
+from .errors import InputError, validated
 from .params import load_params
 from .results import write_json, write_netcdf
 
@@ -81,19 +81,9 @@ class StudyConfig(BaseModel):
         return math.ceil(self.flights / self.chunk_size)
 
 
-def make_config(**fields) -> StudyConfig:
-    from pydantic import ValidationError
-
-    options = {"noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
-               "impulse_force_N": "--impulse-force", "impulse_torque_Nm": "--impulse-torque",
-               "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario"}
-    try:
-        return StudyConfig(**fields)
-    except ValidationError as exc:
-        err = exc.errors()[0]
-        field = str(err["loc"][0]) if err["loc"] else "study"
-        msg = err["msg"].removeprefix("Value error, ")
-        raise InputError(f"{options.get(field, field)}: {msg} (got {err.get('input')!r})") from None
+def make_config(names: dict[str, str] | None = None, **fields) -> StudyConfig:
+    """A validated :class:`StudyConfig`; a bad field is an InputError naming it (or ``names[field]``)."""
+    return validated(StudyConfig, fields, names)
 
 
 # --------------------------------------------------------------------------- the flights
