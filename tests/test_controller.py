@@ -79,8 +79,16 @@ def test_target_ahead_uses_same_sign_forward_thrust(model):
     _, cmd, diag = _step(model, [1.0, 0.01, 0.0])
     assert not bool(diag.steering)
     assert float(cmd.psi_0[0]) == float(cmd.psi_0[1]) and float(cmd.psi_0[0]) == pytest.approx(-deg(15))
-    _, cmd, diag = _step(model, [-1.0, 0.01, 0.0])  # behind: backs onto it
+    _, cmd, diag = _step(model, [-1.0, 0.01, 0.0])  # dead astern (within 2 deg): backs onto it
     assert not bool(diag.steering) and float(cmd.psi_0[0]) == pytest.approx(deg(15))
+
+
+def test_target_behind_and_aside_is_turned_to(model):
+    _, cmd, diag = _step(model, [-1.0, 1.0, 0.0])  # 135 deg to the left: turn left to face it
+    assert bool(diag.steering) and float(diag.deviation) == pytest.approx(deg(135))
+    np.testing.assert_allclose(np.degrees(cmd.psi_0), [15.0, -15.0])
+    _, cmd, diag = _step(model, [1.0, 0.0, 0.0], yaw_deg=-150.0)  # heading away to the right: turn left, past 180
+    assert bool(diag.steering) and float(diag.deviation) == pytest.approx(deg(150))
 
 
 def test_lift_controller_limits_stiffness(model):

@@ -41,6 +41,47 @@ def test_pitch_tracking_follows_the_references_in_place(setup):
     assert summary["max_position_error_m"] < 0.10
 
 
+@pytest.fixture(scope="module")
+def section7(setup):
+    """The 6 s target-seek (clean, mirrored, noisy) and perturbation flights, in one vmapped batch."""
+    scs = [S.make_scenario(name="target-seek"), S.make_scenario(name="target-seek", target_m=(1.0, -1.0, 1.0)),
+           S.make_scenario(name="target-seek", noise_pos_mm=2.0, noise_ang_deg=1.0, seed=0),
+           S.make_scenario(name="perturbation")]
+    batch = S.fly_batch(setup, scs, split=False)
+    recs = [F.Record(*(np.asarray(a)[i] for a in batch)) for i in range(len(scs))]
+    return [(rec, S.summarize(setup, sc, rec, 0.0)) for sc, rec in zip(scs, recs)]
+
+
+def test_target_seek_reorients_and_arrives_as_in_section_7_3(section7):
+    _, summary = section7[0]
+    assert summary["reorient_time_s"] <= 3.0  # paper: 2.4 s
+    assert summary["arrival_time_s"] <= 5.0   # paper: 4 s
+    assert summary["final_error_m"] < 0.02 and abs(summary["final_roll_deg"]) < 1.0
+    assert not summary["crashed"]
+
+
+def test_mirrored_target_mirrors_the_flight(section7):
+    (left, _), (right, _) = section7[0], section7[1]
+    flip = np.array([1.0, -1.0, 1.0])
+    np.testing.assert_allclose(right.position, left.position * flip, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(right.angles, left.angles * np.array([-1.0, 1.0, -1.0]), rtol=0, atol=1e-9)
+    np.testing.assert_allclose(right.psi_0, left.psi_0[:, ::-1], rtol=0, atol=1e-9)  # the wings swap roles
+
+
+def test_target_seek_with_section_7_4_noise_arrives(section7):
+    _, summary = section7[2]
+    assert summary["arrival_time_s"] is not None and summary["final_error_m"] < 0.05
+
+
+def test_perturbation_recovers_within_5_cm_by_5_s(section7):
+    rec, summary = section7[3]
+    t = np.arange(len(rec.position)) * 0.01
+    assert np.linalg.norm(rec.position[t >= 5.0], axis=1).max() < 0.05
+    stroke_means = rec.velocity[t >= 5.0][:100].reshape(25, 4, 3).mean(axis=1)  # without the 25 Hz shaking
+    assert np.abs(stroke_means[:, :2]).max() < 0.1 and np.abs(stroke_means[:, 2]).max() < 0.2  # hovering
+    assert summary["max_abs_roll_deg"] > 1.0  # the blow did tip it
+
+
 def test_step_halving_changes_a_flight_by_micrometres(setup):
     fine = setup._replace(steps_per_tick=2 * setup.steps_per_tick)
     _, coarse_rec, _ = _fly(setup, name="target-seek", duration_s=2.0)

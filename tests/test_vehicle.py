@@ -20,7 +20,7 @@ def test_wing_wrench_matches_a_hand_calculation(params):
         (fx, fy, fz), (mx, my, mz) = wing_wrench(vm, side, math.sin(phi), math.cos(phi), math.sin(psi),
                                                  math.cos(psi), lift, thrust)
         # by hand: the CoP swings about the root with phi and about the pitch axis with psi
-        u = 5.8e-3 + r * math.sin(phi) + z * math.sin(psi) * math.cos(phi)
+        u = -5.8e-3 + r * math.sin(phi) + z * math.sin(psi) * math.cos(phi)  # CoP 5.8 mm behind the CoM
         y = side * (1.16e-2 / 2 + r * math.cos(phi) - z * math.sin(psi) * math.sin(phi))
         h = 2.89e-2 + z * (1 - math.cos(psi))
         force = np.array([thrust * math.cos(phi), -side * thrust * math.sin(phi), lift])
@@ -32,8 +32,9 @@ def test_wing_wrench_matches_a_hand_calculation(params):
 def test_lever_arms_reproduce_table_2_at_rest(params):
     vm = vehicle_model(params)
     _, (mx, my, mz) = wing_wrench(vm, LEFT, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0)  # unit lift at phi = psi = 0
-    # a unit lift at (U, R, H) gives the moment (R, -U, 0): Table 2's R(0) and U(0)
-    assert (mx, my, mz) == pytest.approx((6.35e-2, -5.8e-3, 0.0))
+    # a unit lift at (U, R, H) gives the moment (R, -U, 0): Table 2's R(0) and U(0), the CoP behind
+    # the CoM, so that lift alone pitches the nose up (a negative pitch moment)
+    assert (mx, my, mz) == pytest.approx((6.35e-2, 5.8e-3, 0.0))
 
 
 def _at_rest(setup, q=(1.0, 0.0, 0.0, 0.0), rates=(0.0, 0.0, 0.0)):
@@ -102,7 +103,7 @@ def trimmed():
 def test_hover_trim_is_near_nominal_and_holds_altitude_open_loop(trimmed):
     s = trimmed
     assert s.trim.k_rot == pytest.approx(3.7e-3, rel=0.15)  # the paper's nominal stiffness hovers
-    assert abs(math.degrees(s.trim.beta)) < 15
+    assert 0 < math.degrees(s.trim.beta) < 15  # the CoP is behind the CoM: the stroke is biased forwards
     vehicle, _ = F.initial_states(s, (0.0, 0.0, 0.0))
     end, samples = F.open_loop(s, vehicle, F.hover_command(s), 10)  # 10 strokes, no controller
     n = s.samples * s.steps_per_tick

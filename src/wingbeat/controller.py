@@ -5,9 +5,10 @@ asked) and turn it into actuator commands:
 
 - pitch (Section 6.1): PI on the body pitch, output the stroke bias beta of Eq 37, saturated;
 - lift (Section 6.2): a hybrid controller on altitude, output both wings' stiffness k_rot;
-- thrust (Section 6.3): steering with opposite-sign set points while the target's bearing is off
-  the body axis, then a hybrid controller along the body axis with same-sign set points; the set
-  point of the side rolled down is attenuated by gamma (Eq 38).
+- thrust (Section 6.3): steering with opposite-sign set points, to face the target, while its
+  bearing is between 2 and 178 deg off the nose, then a hybrid controller along the body axis with
+  same-sign set points (a target dead astern is reached backwards); the set point of the side
+  rolled down is attenuated by gamma (Eq 38).
 
 A hybrid controller tracks a reference speed V (reduced linearly within ``slow_radius``) with a P
 law, and switches to PID position control once the error and speed are small; it returns to
@@ -99,7 +100,7 @@ class Reference(NamedTuple):
 
 class Diagnostics(NamedTuple):
     velocity: jnp.ndarray   # speed estimate [m/s], world
-    deviation: jnp.ndarray  # bearing of the target from the body axis, wrapped to (-90, 90] deg [rad]
+    deviation: jnp.ndarray  # bearing of the target from the body axis, (-180, 180] deg [rad]
     steering: jnp.ndarray   # thrust controller steering (opposite-sign set points)
     z_hold: jnp.ndarray
     h_hold: jnp.ndarray
@@ -170,10 +171,11 @@ def step(model: ControllerModel, s: ControllerState, m: Measurement, ref: Refere
     k_rot = jnp.clip(model.k_nominal - model.k_unit * u_z, model.k_min, model.k_max)
 
     error = ref.target[:2] - position[:2]
-    deviation = jnp.arctan2(error[1], error[0]) - yaw
-    deviation = deviation - jnp.pi * jnp.round(deviation / jnp.pi)  # face or back onto the target
+    deviation = jnp.angle(jnp.exp(1j * (jnp.arctan2(error[1], error[0]) - yaw)))  # (-pi, pi]
     far = jnp.hypot(error[0], error[1]) > model.steer_radius
-    steering = far & (jnp.abs(deviation) > jnp.where(s.steering, model.steer_release, model.steer_min))
+    # turn to face the target unless it lies within steer_min of dead astern (then fly backwards)
+    off = jnp.minimum(jnp.abs(deviation), jnp.pi - jnp.abs(deviation))
+    steering = far & (off > jnp.where(s.steering, model.steer_release, model.steer_min)) & (jnp.abs(deviation) < jnp.pi - model.steer_min)
     axis = jnp.stack([jnp.cos(yaw), jnp.sin(yaw)])
     h_hold, h_integral, u_h = hybrid(model, error @ axis, velocity[:2] @ axis, s.h_hold, s.h_integral,
                                      model.V_H, model.vh_Kp, model.h_Kp, model.h_Ki, model.h_Kd)

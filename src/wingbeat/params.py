@@ -100,7 +100,8 @@ class Body(Section):
     b_v: float = _unit("N s^2/m^2", "quadratic translational drag of the body (Table 2)", default=1e-2, ge=0)
     H_0: float = _unit("m", "height of each wing's CoP above the CoM at psi = 0 (Table 2)", default=2.89e-2)
     R_0: float = _unit("m", "lateral distance of each wing's CoP from the CoM at phi = 0 (Table 2)", default=6.35e-2, gt=0)
-    U_0: float = _unit("m", "forward distance of each wing's CoP from the CoM at phi = 0 (Table 2)", default=5.8e-3)
+    U_0: float = _unit("m", "CoP ahead (> 0) of the CoM at phi = 0; Table 2 prints the distance 5.8e-3, "
+                            "not the side: behind reproduces Section 7 (docs/reproduction.md)", default=-5.8e-3)
     W_body: float = _unit("m", "body width at the wing roots (Table 2)", default=1.16e-2, gt=0)
 
     @model_validator(mode="after")
@@ -144,13 +145,13 @@ class Controller(Section):
     psi0_max_deg: float = _unit("deg", "set-point limit (Section 6.3)", default=15.0, gt=0, lt=90)
     psi0_crossover: float = _unit("rad/s", "set-point filter crossover (not printed)", default=40.0, gt=0)
     eta: float = _unit("1/rad", "roll attenuation gain of Eq 38", default=100.0, ge=0)
-    roll_filter_s: float = _unit("s", "time constant of the low-pass on the roll that Eq 38 sees (not printed)", default=0.5, ge=0)
+    roll_filter_s: float = _unit("s", "time constant of the low-pass on the roll that Eq 38 sees (not printed)", default=0.1, ge=0)
     # hybrid switching (Sections 6.2-6.3), shared by the vertical and horizontal controllers
     slow_radius: float = _unit("m", "reference speed falls linearly to 0 within this distance", default=0.1, gt=0)
     hold_error: float = _unit("m", "switch to position control below this error (Section 6.2)", default=0.01, gt=0)
     hold_speed: float = _unit("m/s", "and below this speed (Section 6.2)", default=0.1, gt=0)
     release_error: float = _unit("m", "return to velocity control above this error (not printed)", default=0.1, gt=0)
-    steer_radius: float = _unit("m", "no steering within this horizontal distance of the target (not printed)", default=0.6, ge=0)
+    steer_radius: float = _unit("m", "no steering within this horizontal distance of the target (not printed)", default=0.05, ge=0)
     crash_tilt_deg: float = _unit("deg", "a flight has crashed once the body tilts further", default=60.0, gt=0, le=180)
 
     @model_validator(mode="after")

@@ -121,9 +121,8 @@ FLIGHTS = (  # (folder, scenario fields): Section 7's experiments
     ("target-seek-noise", {"name": "target-seek", "noise_pos_mm": 2.0, "noise_ang_deg": 1.0, "seed": 0}),
     ("perturbation", {"name": "perturbation"}),
     ("target-seek-12s", {"name": "target-seek", "duration_s": 12.0}),
-    ("target-seek-noise-12s", {"name": "target-seek", "duration_s": 12.0, "noise_pos_mm": 2.0, "noise_ang_deg": 1.0,
-                               "seed": 0}),
 )
+OTHER_READING = "mahjoubi2012-cop-ahead"  # Table 2's U on the other side of the CoM: the contrast
 
 
 def _s(value, unit="s", digits=2):
@@ -141,9 +140,13 @@ def flight_section(out: Path, log=print) -> str:
     for folder, fields in FLIGHTS:
         log(f"Section 7: {folder}")
         runs[folder] = run_and_write(params, s, make_scenario(**fields), out / "flight" / folder)
+    log(f"Section 7: target-seek with preset {OTHER_READING}")
+    other = load_params(OTHER_READING)
+    runs["target-seek-cop-ahead"] = run_and_write(other, flight_setup(other), make_scenario(name="target-seek"),
+                                                  out / "flight" / "target-seek-cop-ahead")
     h, p, ts, tn, pt = (runs[k] for k in ("hover-takeoff", "pitch-tracking", "target-seek", "target-seek-noise",
                                            "perturbation"))
-    ts12, tn12 = runs["target-seek-12s"], runs["target-seek-noise-12s"]
+    ts12, ahead = runs["target-seek-12s"], runs["target-seek-cop-ahead"]
     rows = [
         ("7.1 takeoff: altitude within 1 cm of 1 m from", "smooth, negligible error", _s(h["altitude_settled_s"])),
         ("7.1 takeoff: horizontal drift after t = 4 s", "quickly restabilised", _s(h["late_max_horizontal_drift_m"], "m", 3)),
@@ -152,14 +155,14 @@ def flight_section(out: Path, log=print) -> str:
         ("7.2 pitch tracking: largest distance from the start", "stays close", _s(p["max_position_error_m"], "m", 3)),
         ("7.3 target seek: reoriented (heading within 2 deg)", "2.4 s", _s(ts["reorient_time_s"])),
         ("7.3 target seek: altitude within 1 cm", "3.4 s", _s(ts["altitude_settled_s"])),
-        ("7.3 target seek: target reached (within 5 cm) in 6 s", "4 s", _s(ts["arrival_time_s"])),
-        ("7.3 target seek: final error at 6 s", "hovering at the target", _s(ts["final_error_m"], "m", 3)),
-        ("7.3 target seek, 12 s run: target reached / final error", "4 s",
-         f"{_s(ts12['arrival_time_s'])} / {ts12['final_error_m']:.3f} m"),
-        ("7.4 noise 2 mm / 1 deg: reached (6 s run) / final error", "reached, little degradation",
+        ("7.3 target seek: target reached (within 5 cm)", "4 s", _s(ts["arrival_time_s"])),
+        ("7.3 target seek: final error at 6 s / largest roll", "hovering at the target",
+         f"{ts['final_error_m']:.3f} m / {ts['max_abs_roll_deg']:.2f} deg"),
+        ("7.3 target seek, 12 s run: final error", "hovering at the target", _s(ts12["final_error_m"], "m", 3)),
+        (f"7.3 with the CoP ahead of the CoM (`{OTHER_READING}`): reoriented / reached / error at 6 s", "2.4 s / 4 s",
+         f"{_s(ahead['reorient_time_s'])} / {_s(ahead['arrival_time_s'])} / {ahead['final_error_m']:.3f} m"),
+        ("7.4 noise 2 mm / 1 deg (seed 0): reached / final error", "reached, little degradation",
          f"{_s(tn['arrival_time_s'])} / {tn['final_error_m']:.3f} m"),
-        ("7.4 noise 2 mm / 1 deg, 12 s run: reached / final error", "reached",
-         f"{_s(tn12['arrival_time_s'])} / {tn12['final_error_m']:.3f} m"),
         ("7.5 perturbation: back within 5 cm of the origin", "hovering by 4 s", _s(pt["arrival_time_s"])),
         ("7.5 perturbation: final error at 6 s", "recovered", _s(pt["final_error_m"], "m", 3)),
     ]
@@ -173,7 +176,7 @@ def flight_section(out: Path, log=print) -> str:
     return "\n".join(lines)
 
 
-NOISE_STUDY = dict(kind="noise", scenario="target-seek", runs=20, seed=2012, duration_s=12.0,
+NOISE_STUDY = dict(kind="noise", scenario="target-seek", runs=20, seed=2012, duration_s=6.0,
                    noise_pos_mm=(0.0, 1.0, 2.0, 4.0), noise_ang_deg=(0.0, 0.5, 1.0, 2.0), chunk_size=64)
 
 
@@ -202,9 +205,8 @@ def noise_section(out: Path, log=print) -> str:
               f"up to {'none' if best_ang is None else f'{best_ang:g} deg'}.  At the paper's 2 mm / 1 deg: "
               f"{at_paper:.0%} (median arrival {medians[(2.0, 1.0)] or float('nan'):.1f} s); the paper says it "
               "\"can handle\" that much.")
-    return "\n".join(lines) + "\n\n" + answer + (f"\n\n{config.runs} flights per cell, {config.duration_s:g} s each (our "
-                                                 "target-seek needs about 7-9 s to arrive), seed "
-                                                 f"{config.seed}; files in `noise-study/`.")
+    return "\n".join(lines) + "\n\n" + answer + (f"\n\n{config.runs} flights per cell, {config.duration_s:g} s each "
+                                                 f"(the paper's), seed {config.seed}; files in `noise-study/`.")
 
 
 def run(out: Path, log=print) -> Path:
@@ -264,7 +266,7 @@ J_psi = 1e-9 kg m^2 and the b_psi fitted at it.
 
 {flights}
 
-Why the turns are slow and drift: see docs/reproduction.md, "Section 7".
+What each reading of Table 2 does to the turns: docs/reproduction.md, section 8.
 
 ## Section 7.4 at scale: success rate over noise levels
 

@@ -30,7 +30,7 @@ class VehicleModel(NamedTuple):
     wing: WingModel
     body: BodyModel
     H_0: float       # CoP height above the CoM at psi = 0 [m]
-    U_0: float       # CoP ahead of the CoM at phi = 0 [m]
+    U_0: float       # CoP ahead of the CoM at phi = 0 [m] (negative: behind)
     half_width: float  # W_body / 2 [m]
     r_cop: float     # spanwise CoP from the wing root, R_0 - W_body / 2 [m]
     beta_rate: float   # filter crossovers [rad/s]
