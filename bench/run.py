@@ -6,7 +6,8 @@ same Eq 29 on a few points, run for 20 stroke cycles with max_step = T/200 as in
 
 Flight: a 6 s target-seek flight after compilation (real-time factor), and 256 such flights with
 noise batched with vmap, on one device and split over two CPU devices; the baseline is the same
-vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side.
+vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side
+(the coupled one, ``vehicle.derivative``).
 """
 
 from __future__ import annotations
@@ -125,6 +126,36 @@ def scipy_flight_seconds(setup, simulated=0.2):
     return (time.perf_counter() - t) / simulated, sol.nfev
 
 
+def integrator_seconds(setup, strokes=150):
+    """6 s of open-loop hover, compiled: the flights' multirate step against classical RK4 of the
+    whole coupled vehicle at the wing model's stable step (what the flights used before)."""
+    import jax
+    import jax.numpy as jnp
+    from jax import lax
+
+    from wingbeat import flight as F
+    from wingbeat.vehicle import flatten, multirate_step, rk4_step
+    from wingbeat.wing import stable_steps
+
+    vehicle, _ = F.initial_states(setup, (0.0, 0.0, 0.0))
+    cmd, vm, period = F.hover_command(setup), setup.vehicle, setup.samples * setup.controller.dt
+    h_body = setup.controller.dt / setup.steps_per_tick
+    coupled_steps = stable_steps(vm.wing, setup.controller.k_max, 16)
+    h_rk4 = period / coupled_steps
+
+    multirate = jax.jit(lambda st: lax.scan(
+        lambda x, i: (multirate_step(vm, i * h_body, x, h_body, setup.substeps, cmd), None), st,
+        jnp.arange(strokes * setup.samples * setup.steps_per_tick))[0])
+    coupled = jax.jit(lambda st: lax.scan(lambda x, i: (rk4_step(vm, i * h_rk4, x, h_rk4, cmd), None), st,
+                                          jnp.arange(strokes * coupled_steps))[0])
+    out = {}
+    for name, fn in (("multirate", multirate), ("coupled", coupled)):
+        run = lambda: jax.block_until_ready(fn(flatten(vehicle)))  # noqa: E731
+        run()
+        out[name] = best_of(run)
+    return out["multirate"], out["coupled"], coupled_steps
+
+
 def bench_flight():
     import jax
 
@@ -139,6 +170,7 @@ def bench_flight():
     first = time.perf_counter() - t
     single = best_of(lambda: S.fly(setup, scenario))
     baseline, nfev = scipy_flight_seconds(setup)
+    multirate, coupled, coupled_steps = integrator_seconds(setup)
 
     n = 256
     batch = [S.make_scenario(name="target-seek", noise_pos_mm=2, noise_ang_deg=1, seed=i) for i in range(n)]
@@ -148,14 +180,16 @@ def bench_flight():
     S.fly_batch(setup, batch[:-1])
     one_device = best_of(lambda: S.fly_batch(setup, batch[:-1]), repeats=2) * n / (n - 1)
 
-    step = setup.controller.dt / setup.steps_per_tick
+    steps = F.step_sizes(setup)
     print("flight: 6 s target-seek (default preset)")
-    print(f"  RK4 step                      {step * 1e6:.1f} us ({setup.steps_per_tick * setup.samples} per stroke, "
-          f"{round(6 / step)} per flight)")
+    print(f"  RK4 steps (multirate)         wing pitch {steps['step_s'] * 1e6:.0f} us ({steps['steps_per_cycle']} per stroke), "
+          f"body {steps['body_step_s'] * 1e6:.0f} us ({steps['body_steps_per_cycle']} per stroke)")
     print(f"  first call (compile + run)    {first:8.3f} s")
     print(f"  one flight, compiled          {single * 1e3:8.1f} ms   -> {6 / single:,.0f} x real time")
     print(f"  scipy solve_ivp baseline      {baseline:8.2f} s per simulated s, open loop ({nfev} rhs calls in 0.2 s)"
           f"   -> wingbeat {baseline * 6 / single:,.0f} x faster")
+    print(f"  integrator alone, 6 s hover   {multirate * 1e3:8.1f} ms   against classical RK4 of the coupled vehicle at "
+          f"{coupled_steps} steps per stroke {coupled * 1e3:.1f} ms -> {coupled / multirate:.1f} x")
     print(f"  {n} flights, vmap, 1 device   {one_device:8.2f} s   -> {n * 6 / one_device:,.0f} vehicle-s per s")
     print(f"  {n} flights, vmap, {len(jax.devices())} devices  {sharded:8.2f} s   -> {n * 6 / sharded:,.0f} vehicle-s per s")
 

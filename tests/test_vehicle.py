@@ -76,7 +76,11 @@ def test_yaw_rate_decays_with_the_body_damping(params):
     end, samples = F.open_loop(s, _at_rest(s, rates=(0.0, 0.0, w0)), _still_command(), 2)
     tau = p.body.J_zz / p.body.b_omega
     t = 2 / p.stroke.frequency_hz
-    assert float(end.body.rates[2]) == pytest.approx(w0 * math.exp(-t / tau), rel=1e-5)  # RK4 error
+    # tau = 10 ms, the body's fastest mode: RK4 at the 2 ms body step, h / tau = 0.2 (measured 1.3e-4 after 8 tau)
+    assert float(end.body.rates[2]) == pytest.approx(w0 * math.exp(-t / tau), rel=3e-4)
+    fine = s._replace(steps_per_tick=4 * s.steps_per_tick)
+    end_fine, _ = F.open_loop(fine, _at_rest(fine, rates=(0.0, 0.0, w0)), _still_command(), 2)
+    assert float(end_fine.body.rates[2]) == pytest.approx(w0 * math.exp(-t / tau), rel=1e-6)  # fourth order
     yaw = float(euler_zxy(end.body.attitude)[2])
     assert yaw == pytest.approx(w0 * tau * (1 - math.exp(-t / tau)), rel=1e-7)
 
@@ -121,3 +125,24 @@ def test_off_trim_stiffness_climbs_or_sinks(trimmed):
         end, _ = F.open_loop(s, vehicle._replace(k_rot=jnp.full(2, k)), cmd, 10)
         heights.append(float(end.body.position[2]))
     assert heights[0] > 1e-3 and heights[1] < -1e-3  # softer joints lift more (Fig 10a)
+
+
+def test_multirate_step_agrees_with_classical_rk4_of_the_whole_vehicle(trimmed):
+    from jax import lax
+
+    from wingbeat.vehicle import flatten, rk4_step, unflatten
+
+    s = trimmed
+    vehicle, _ = F.initial_states(s, (0.0, 0.0, 0.0))
+    cmd = F.hover_command(s)._replace(k_rot=jnp.full(2, 3.9e-3), psi_0=jnp.array([0.1, -0.05]),
+                                      beta=jnp.asarray(0.15))  # off trim: it climbs, surges, yaws and pitches
+    end, _ = F.open_loop(s, vehicle, cmd, 10)  # 10 strokes, the flights' integrator
+    h = s.controller.dt / 68  # the coupled system, 272 steps per stroke
+    ref, _ = lax.scan(lambda st, i: (rk4_step(s.vehicle, i * h, st, h, cmd), None), flatten(vehicle),
+                      jnp.arange(10 * s.samples * 68))
+    ref = unflatten(ref)
+    assert np.abs(np.asarray(ref.body.position)).max() > 0.01  # it did move
+    assert np.abs(np.asarray(end.body.position - ref.body.position)).max() < 5e-5  # measured 1.7e-5 m
+    assert np.abs(np.asarray(end.body.attitude - ref.body.attitude)).max() < 1e-5
+    assert np.abs(np.asarray(end.psi - ref.psi)).max() < 1e-5
+    np.testing.assert_allclose(np.asarray(end.k_rot), np.asarray(ref.k_rot), rtol=1e-12)  # lags solved exactly

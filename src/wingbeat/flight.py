@@ -1,9 +1,11 @@
 """Closed-loop flight: the vehicle of Section 5 under the controller of Section 6 (Section 7).
 
 One ``lax.scan`` runs the 100 Hz control ticks; inside each, the command is held while a second
-scan integrates the whole vehicle (body, both wing pitches, actuator lags) with fixed-step RK4.
-The step divides the control period and the stroke cycle, and is the wing model's stable step
-(``wing.stable_steps``) unless ``numerics.steps_per_cycle`` asks for more.  Everything is a pure
+scan integrates the vehicle with fixed steps (``vehicle.multirate_step``): both wing pitches by
+classical RK4 at ``numerics.flight_steps_per_cycle`` steps per stroke (at least the wing model's
+stable count, ``wing.stable_steps``), the body by classical RK4 at ``numerics.wing_substeps``
+times that step, and the actuator lags exactly.  Both steps divide the control period and the
+stroke cycle.  Everything is a pure
 function of arrays, so flights batch with ``vmap`` (see :func:`simulate_batch`).
 
 A flight starts hovering at rest at ``start`` facing +x, trimmed: both joints at the stiffness
@@ -27,7 +29,8 @@ from .controller import (ControllerModel, ControllerState, Measurement, Referenc
                          initial_state, samples_per_cycle, step as control_step)
 from .errors import InputError
 from .params import Params
-from .vehicle import Command, VehicleModel, VehicleState, flatten, mean_wrench_at_trim, rk4_step, unflatten, vehicle_model
+from .vehicle import (Command, VehicleModel, VehicleState, flatten, mean_wrench_at_trim, multirate_step, unflatten,
+                      vehicle_model)
 from .wing import cycle_history_jit, periodic_state_jit, stable_steps, wing_model
 
 CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
@@ -36,7 +39,8 @@ CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
 class Setup(NamedTuple):
     vehicle: VehicleModel
     controller: ControllerModel
-    steps_per_tick: int
+    steps_per_tick: int   # body steps per control tick
+    substeps: int         # wing steps per body step
     samples: int          # control samples per stroke cycle
     window: int           # control samples the measurements are averaged over
     trim: "Trim | None"
@@ -82,23 +86,25 @@ class Samples(NamedTuple):
     rates: jnp.ndarray
 
 
-def _open_loop(vm: VehicleModel, state: VehicleState, command: Command, h, n: int):
+def _open_loop(vm: VehicleModel, state: VehicleState, command: Command, h, n: int, substeps: int):
     def substep(st, i):
         b = unflatten(st).body
         sample = Samples(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)), b.rates)
-        return rk4_step(vm, i * h, st, h, command), sample
+        return multirate_step(vm, i * h, st, h, substeps, command), sample
 
     end, samples = lax.scan(substep, flatten(state), jnp.arange(n))
     return unflatten(end), samples
 
 
-_open_loop_jit = jax.jit(_open_loop, static_argnames=("n",))
+_open_loop_jit = jax.jit(_open_loop, static_argnames=("n", "substeps"))
 
 
 def open_loop(s: Setup, state: VehicleState, command: Command, cycles: int) -> tuple[VehicleState, Samples]:
-    """Whole stroke cycles from t = 0 with the actuators commanded to ``command`` and no controller."""
+    """Whole stroke cycles from t = 0 with the actuators commanded to ``command`` and no controller.
+
+    One sample per body step."""
     n = cycles * s.samples * s.steps_per_tick
-    return _open_loop_jit(s.vehicle, state, command, s.controller.dt / s.steps_per_tick, n=n)
+    return _open_loop_jit(s.vehicle, state, command, s.controller.dt / s.steps_per_tick, n=n, substeps=s.substeps)
 
 
 def _wing_trim(params: Params, steps: int):
@@ -164,7 +170,7 @@ def hover_trim(s: Setup, params: Params) -> Trim:
     Starts from the wings-alone trim and corrects it on the whole vehicle, whose 25 Hz shaking
     rectifies part of the large in-stroke forces into the means (scipy ``root``).
     """
-    steps = s.samples * s.steps_per_tick
+    steps = s.samples * s.steps_per_tick * s.substeps  # wing steps per stroke
     k0, beta0, wing_state = _wing_trim(params, steps)
     scale = np.array([1e-3, 1.0, 1.0])
 
@@ -193,11 +199,19 @@ def setup(params: Params, trimmed: bool = True) -> Setup:
     ``trimmed=False`` skips the trim, for open-loop studies of a vehicle that cannot hover."""
     vm = vehicle_model(params)
     samples = samples_per_cycle(params)
-    steps_cycle = stable_steps(vm.wing, params.controller.k_max, params.numerics.steps_per_cycle)
-    steps_per_tick = math.ceil(steps_cycle / (params.controller.rate_hz / params.stroke.frequency_hz))
-    untrimmed = Setup(vm, controller_model(params), steps_per_tick, samples, samples * params.controller.average_cycles, None,
-                      math.cos(math.radians(params.controller.crash_tilt_deg)))
+    steps_cycle = stable_steps(vm.wing, params.controller.k_max, params.numerics.flight_steps_per_cycle)
+    substeps = params.numerics.wing_substeps
+    wing_steps_per_tick = math.ceil(steps_cycle / samples)
+    untrimmed = Setup(vm, controller_model(params), math.ceil(wing_steps_per_tick / substeps), substeps, samples,
+                      samples * params.controller.average_cycles, None, math.cos(math.radians(params.controller.crash_tilt_deg)))
     return untrimmed._replace(trim=hover_trim(untrimmed, params)) if trimmed else untrimmed
+
+
+def step_sizes(s: Setup) -> dict:
+    """The integrator's steps: the wing pitch's (``step_s``) and the body's, each also per stroke."""
+    body = s.controller.dt / s.steps_per_tick
+    return {"step_s": body / s.substeps, "steps_per_cycle": s.steps_per_tick * s.substeps * s.samples,
+            "body_step_s": body, "body_steps_per_cycle": s.steps_per_tick * s.samples}
 
 
 def hover_command(s: Setup) -> Command:
@@ -242,7 +256,7 @@ class Record(NamedTuple):
 
 
 def _simulate(vm: VehicleModel, cm: ControllerModel, crash_cos_tilt, vehicle: VehicleState,
-              control: ControllerState, inputs: Inputs, impulse: Impulse, steps_per_tick: int) -> Record:
+              control: ControllerState, inputs: Inputs, impulse: Impulse, steps_per_tick: int, substeps: int) -> Record:
     dt = cm.dt
     h = dt / steps_per_tick
 
@@ -262,7 +276,7 @@ def _simulate(vm: VehicleModel, cm: ControllerModel, crash_cos_tilt, vehicle: Ve
 
         def substep(st, xs):
             ti, push = xs
-            return rk4_step(vm, ti, st, h, cmd, tuple(push * impulse.force), tuple(push * impulse.torque)), None
+            return multirate_step(vm, ti, st, h, substeps, cmd, tuple(push * impulse.force), tuple(push * impulse.torque)), None
 
         new, _ = lax.scan(substep, flatten(state), (t, overlap))
         new = unflatten(new)
@@ -281,26 +295,29 @@ def _simulate(vm: VehicleModel, cm: ControllerModel, crash_cos_tilt, vehicle: Ve
     return records
 
 
-_simulate_jit = jax.jit(_simulate, static_argnames=("steps_per_tick",))
-def _simulate_batch(vm, cm, crash_cos_tilt, vehicle, control, inputs, impulse, steps_per_tick: int) -> Record:
+_simulate_jit = jax.jit(_simulate, static_argnames=("steps_per_tick", "substeps"))
+
+
+def _simulate_batch(vm, cm, crash_cos_tilt, vehicle, control, inputs, impulse, steps_per_tick: int,
+                    substeps: int) -> Record:
     def one(v, c, i, imp):
-        return _simulate(vm, cm, crash_cos_tilt, v, c, i, imp, steps_per_tick)
+        return _simulate(vm, cm, crash_cos_tilt, v, c, i, imp, steps_per_tick, substeps)
 
     return jax.vmap(one)(vehicle, control, inputs, impulse)
 
 
-_simulate_batch_jit = jax.jit(_simulate_batch, static_argnames=("steps_per_tick",))
+_simulate_batch_jit = jax.jit(_simulate_batch, static_argnames=("steps_per_tick", "substeps"))
 
 
 def simulate(s: Setup, vehicle: VehicleState, control: ControllerState, inputs: Inputs,
              impulse: Impulse = NO_IMPULSE) -> Record:
     """Run one flight (compiled); one Record per control tick.  After a crash the state is frozen."""
     return _simulate_jit(s.vehicle, s.controller, s.crash_cos_tilt, vehicle, control, inputs, impulse,
-                         steps_per_tick=s.steps_per_tick)
+                         steps_per_tick=s.steps_per_tick, substeps=s.substeps)
 
 
 def simulate_batch(s: Setup, vehicle: VehicleState, control: ControllerState, inputs: Inputs,
                    impulse: Impulse) -> Record:
     """:func:`simulate` over a leading batch axis of every state, input and impulse (vmap)."""
     return _simulate_batch_jit(s.vehicle, s.controller, s.crash_cos_tilt, vehicle, control, inputs, impulse,
-                               steps_per_tick=s.steps_per_tick)
+                               steps_per_tick=s.steps_per_tick, substeps=s.substeps)

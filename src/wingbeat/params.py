@@ -165,6 +165,9 @@ class Controller(Section):
 
 class Numerics(Section):
     steps_per_cycle: int = _unit("1", "fixed RK4 steps per stroke cycle", default=64, ge=16, le=100000)
+    flight_steps_per_cycle: int = _unit("1", "flights: wing-pitch RK4 steps per stroke cycle (at least the stable count)",
+                                        default=200, ge=16, le=100000)
+    wing_substeps: int = _unit("1", "flights: wing-pitch steps per body step (even)", default=10, ge=2, le=64, multiple_of=2)
     max_cycles: int = _unit("1", "most stroke cycles run to reach the periodic state", default=60, ge=2, le=10000)
     periodic_tol: float = _unit(
         "rad", "periodic state reached when one cycle changes psi and psi'/omega by less", default=1e-8, gt=0

@@ -170,8 +170,9 @@ def flight_section(out: Path, log=print) -> str:
     lines = ["| experiment | paper | ours |", "|---|---|---|"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
     lines.append("")
     lines.append(f"Crashed: {', '.join(crashed) if crashed else 'none'}.  Hover trim: k_rot = {s.trim.k_rot:.4g} N m/rad, "
-                 f"beta = {math.degrees(s.trim.beta):.2f} deg, psi_0 = {math.degrees(s.trim.psi_0):.2f} deg; RK4 step "
-                 f"{ts['step_s'] * 1e6:.1f} us ({ts['steps_per_cycle']} per stroke).  Each folder under `flight/` holds "
+                 f"beta = {math.degrees(s.trim.beta):.2f} deg, psi_0 = {math.degrees(s.trim.psi_0):.2f} deg; RK4 steps: "
+                 f"wing pitch {ts['step_s'] * 1e6:.1f} us ({ts['steps_per_cycle']} per stroke), body "
+                 f"{ts['body_step_s'] * 1e6:.0f} us ({ts['body_steps_per_cycle']} per stroke).  Each folder under `flight/` holds "
                  "trajectory.nc, figure.png and summary.json.")
     return "\n".join(lines)
 

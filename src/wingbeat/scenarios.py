@@ -17,7 +17,7 @@ from pydantic import BaseModel, ConfigDict, Field, field_validator, model_valida
 
 from . import __version__
 from .errors import validated
-from .flight import CRASH_TILT, Impulse, Inputs, Record, Setup, initial_states, simulate, simulate_batch
+from .flight import CRASH_TILT, Impulse, Inputs, Record, Setup, initial_states, simulate, simulate_batch, step_sizes
 from .params import Params
 
 SCENARIOS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation")
@@ -204,8 +204,7 @@ def summarize(setup: Setup, scenario: Scenario, rec: Record, wall_time: float) -
         "noise_pos_mm": scenario.noise_pos_mm,
         "noise_ang_deg": scenario.noise_ang_deg,
         "seed": scenario.seed,
-        "step_s": setup.controller.dt / setup.steps_per_tick,
-        "steps_per_cycle": setup.steps_per_tick * setup.samples,
+        **step_sizes(setup),
     }
     if scenario.name in ("hover-takeoff", "target-seek"):
         out["altitude_settled_s"] = _arrival_time(t, np.abs(rec.position[:, 2] - target[2]), ALTITUDE_TOLERANCE)
@@ -265,9 +264,7 @@ def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record) ->
     ds = xr.Dataset({name: (dims, data, {"units": u, "long_name": d}) for name, (dims, data, u, d) in v.items()},
                     coords={"time": ("time", t, {"units": "s"}), "axis": list(xyz), "angle": list(ang), "wing": list(side)})
     ds.attrs.update({"scenario": scenario.model_dump_json(), "parameters": params.model_dump_json(),
-                     "wingbeat_version": __version__, "step_s": setup.controller.dt / setup.steps_per_tick,
-                     "samples_per_stroke": setup.samples,
-                     "steps_per_cycle": setup.steps_per_tick * setup.samples})
+                     "wingbeat_version": __version__, "samples_per_stroke": setup.samples, **step_sizes(setup)})
     return ds
 
 

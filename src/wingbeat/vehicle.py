@@ -114,43 +114,132 @@ def wing_wrench(model: VehicleModel, side, sin_phi, cos_phi, sin_psi, cos_psi, l
     return (fx, fy, fz), (r * fz - h * fy, h * fx - u * fz, u * fy - r * fx)
 
 
-def derivative(model: VehicleModel, t, s: Flat, cmd: Command, ext_force, ext_torque) -> Flat:
-    """d/dt of the whole vehicle: actuator lags, both pitch ODEs (Eq 29) and the body (Eqs 32-33)."""
+class Actuators(NamedTuple):
+    """The joints and the stroke bias as applied at one instant (after the lags)."""
+
+    k_rot: tuple    # (left, right) [N m/rad]
+    psi_0: tuple    # (left, right) [rad]
+    beta: jnp.ndarray
+    beta_dot: jnp.ndarray
+
+
+def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators):
+    """Eq 29 for both wings and their total force and moment on the body (Eqs 34-35).
+
+    ``pitch`` is ((psi, psi') left, (psi, psi') right); returns its time derivative and the wrench
+    (force, moment), body frame.  The wings see only the stroke (Section 3), so nothing here depends
+    on the body's state.
+    """
     w = model.wing
-    beta_dot = model.beta_rate * (cmd.beta - s.beta)
-    phi = w.phi_0 * jnp.cos(w.omega * t) + s.beta  # Eq 37
-    phi_dot = -w.phi_0 * w.omega * jnp.sin(w.omega * t) + beta_dot
+    phi = w.phi_0 * jnp.cos(w.omega * t) + act.beta  # Eq 37
+    phi_dot = -w.phi_0 * w.omega * jnp.sin(w.omega * t) + act.beta_dot
     sin_phi, cos_phi = jnp.sin(phi), jnp.cos(phi)
-    force, torque, wings = list(ext_force), list(ext_torque), []
-    for i, (side, wing) in enumerate(((LEFT, s.left), (RIGHT, s.right))):
-        sin_psi, cos_psi = jnp.sin(wing.psi), jnp.cos(wing.psi)
-        f = wing_forces_trig(w, sin_psi, cos_psi, wing.psi_dot, phi_dot)
+    force, torque, rates = [0.0] * 3, [0.0] * 3, []
+    for side, (psi, psi_dot), k_rot, psi_0 in zip((LEFT, RIGHT), pitch, act.k_rot, act.psi_0):
+        sin_psi, cos_psi = jnp.sin(psi), jnp.cos(psi)
+        f = wing_forces_trig(w, sin_psi, cos_psi, psi_dot, phi_dot)
         wf, wm = wing_wrench(model, side, sin_phi, cos_phi, sin_psi, cos_psi, f.lift, f.thrust)
         force = [a + b for a, b in zip(force, wf)]
         torque = [a + b for a, b in zip(torque, wm)]
-        psi_ddot = pitch_acceleration(w, wing.k_rot, wing.psi_0, wing.psi, wing.psi_dot, f.normal)
-        wings.append(Wing(wing.psi_dot, psi_ddot, model.k_rate * (cmd.k_rot[i] - wing.k_rot),
-                          model.psi0_rate * (cmd.psi_0[i] - wing.psi_0)))
-    p_dot, v_dot, q_dot, om_dot = newton_euler(model.body, s.velocity, s.attitude, s.rates, force, torque)
-    return Flat(p_dot, v_dot, q_dot, om_dot, wings[0], wings[1], beta_dot)
+        rates.append((psi_dot, pitch_acceleration(w, k_rot, psi_0, psi, psi_dot, f.normal)))
+    return tuple(rates), (force, torque)
+
+
+def _pitch(s: Flat):
+    return ((s.left.psi, s.left.psi_dot), (s.right.psi, s.right.psi_dot))
+
+
+def _body_derivative(model: VehicleModel, body, wrench, ext_force, ext_torque):
+    """d/dt of body = (position, velocity, attitude, rates) under the wings' wrench and an external one."""
+    force = [a + b for a, b in zip(wrench[0], ext_force)]
+    torque = [a + b for a, b in zip(wrench[1], ext_torque)]
+    return newton_euler(model.body, body[1], body[2], body[3], force, torque)
+
+
+def derivative(model: VehicleModel, t, s: Flat, cmd: Command, ext_force, ext_torque) -> Flat:
+    """d/dt of the whole vehicle: actuator lags, both pitch ODEs (Eq 29) and the body (Eqs 32-33)."""
+    beta_dot = model.beta_rate * (cmd.beta - s.beta)
+    act = Actuators((s.left.k_rot, s.right.k_rot), (s.left.psi_0, s.right.psi_0), s.beta, beta_dot)
+    pitch, wrench = pitch_and_wrench(model, t, _pitch(s), act)
+    p_dot, v_dot, q_dot, om_dot = _body_derivative(model, s[:4], wrench, ext_force, ext_torque)
+    lags = [Wing(*rate, model.k_rate * (cmd.k_rot[i] - wing.k_rot), model.psi0_rate * (cmd.psi_0[i] - wing.psi_0))
+            for i, (rate, wing) in enumerate(zip(pitch, (s.left, s.right)))]
+    return Flat(p_dot, v_dot, q_dot, om_dot, lags[0], lags[1], beta_dot)
+
+
+def _axpy(a, x, y):
+    return jax.tree_util.tree_map(lambda xi, yi: yi + a * xi, x, y)
+
+
+def _rk4_combine(y, k1, k2, k3, k4, h):
+    return jax.tree_util.tree_map(lambda y0, a, b, c, d: y0 + h / 6 * (a + 2 * b + 2 * c + d), y, k1, k2, k3, k4)
+
+
+def _normalised(s: Flat) -> Flat:
+    w, x, y, z = s.attitude
+    norm = jnp.sqrt(w * w + x * x + y * y + z * z)
+    return s._replace(attitude=(w / norm, x / norm, y / norm, z / norm))
 
 
 def rk4_step(model: VehicleModel, t, s: Flat, h, cmd: Command, ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3) -> Flat:
-    """One classical RK4 step; the quaternion is renormalised afterwards."""
+    """One classical RK4 step of the whole vehicle; the quaternion is renormalised afterwards.
+
+    The reference for :func:`multirate_step`, which the flights use."""
     def f(tt, ss):
         return derivative(model, tt, ss, cmd, ext_force, ext_torque)
 
-    def axpy(a, x, y):
-        return jax.tree_util.tree_map(lambda xi, yi: yi + a * xi, x, y)
-
     k1 = f(t, s)
-    k2 = f(t + 0.5 * h, axpy(0.5 * h, k1, s))
-    k3 = f(t + 0.5 * h, axpy(0.5 * h, k2, s))
-    k4 = f(t + h, axpy(h, k3, s))
-    out = jax.tree_util.tree_map(lambda y, a, b, c, d: y + h / 6 * (a + 2 * b + 2 * c + d), s, k1, k2, k3, k4)
-    w, x, y, z = out.attitude
-    norm = jnp.sqrt(w * w + x * x + y * y + z * z)
-    return out._replace(attitude=(w / norm, x / norm, y / norm, z / norm))
+    k2 = f(t + 0.5 * h, _axpy(0.5 * h, k1, s))
+    k3 = f(t + 0.5 * h, _axpy(0.5 * h, k2, s))
+    k4 = f(t + h, _axpy(h, k3, s))
+    return _normalised(_rk4_combine(s, k1, k2, k3, k4, h))
+
+
+def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Command,
+                   ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3) -> Flat:
+    """One body step h: the wing pitch in ``substeps`` (even) classical RK4 steps, then the body in one.
+
+    The wings do not depend on the body, so they run first, at the short step their stiff pitch
+    dynamics needs (damping rates of thousands of 1/s); the body's RK4 then takes their force and
+    moment at the times its stages need (t, t + h/2, t + h), which fall on wing steps.  The body's
+    fastest mode is its rotational damping, b_omega / J = 100 1/s.  The actuator lags, linear with
+    the command held, are solved exactly: x(t + s) = x_c + (x(t) - x_c) exp(-rate s).
+    """
+    hw = h / substeps
+    lag = lambda x, target, rate, sigma: target + (x - target) * jnp.exp(-rate * sigma)  # noqa: E731
+
+    def actuators(sigma):
+        decay = jnp.exp(-model.beta_rate * sigma)
+        return Actuators(tuple(lag(w.k_rot, cmd.k_rot[i], model.k_rate, sigma) for i, w in enumerate((s.left, s.right))),
+                         tuple(lag(w.psi_0, cmd.psi_0[i], model.psi0_rate, sigma) for i, w in enumerate((s.left, s.right))),
+                         cmd.beta + (s.beta - cmd.beta) * decay, model.beta_rate * (cmd.beta - s.beta) * decay)
+
+    def f(sigma, y):
+        return pitch_and_wrench(model, t + sigma, y, actuators(sigma))
+
+    pitch, wrenches = _pitch(s), []
+    for i in range(substeps):
+        sigma = i * hw
+        k1, wrench = f(sigma, pitch)
+        if i in (0, substeps // 2):
+            wrenches.append(wrench)
+        k2, _ = f(sigma + 0.5 * hw, _axpy(0.5 * hw, k1, pitch))
+        k3, _ = f(sigma + 0.5 * hw, _axpy(0.5 * hw, k2, pitch))
+        k4, _ = f(sigma + hw, _axpy(hw, k3, pitch))
+        pitch = _rk4_combine(pitch, k1, k2, k3, k4, hw)
+    end = actuators(h)
+    wrenches.append(pitch_and_wrench(model, t + h, pitch, end)[1])
+
+    def body(b, wrench):
+        return _body_derivative(model, b, wrench, ext_force, ext_torque)
+
+    b = s[:4]  # position, velocity, attitude, rates
+    k1 = body(b, wrenches[0])
+    k2 = body(_axpy(0.5 * h, k1, b), wrenches[1])
+    k3 = body(_axpy(0.5 * h, k2, b), wrenches[1])
+    k4 = body(_axpy(h, k3, b), wrenches[2])
+    wings = [Wing(*p, k, p0) for p, k, p0 in zip(pitch, end.k_rot, end.psi_0)]
+    return _normalised(Flat(*_rk4_combine(b, k1, k2, k3, k4, h), wings[0], wings[1], end.beta))
 
 
 def mean_wrench_at_trim(model: VehicleModel, phi, psi, lift, thrust):
