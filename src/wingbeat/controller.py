@@ -173,9 +173,9 @@ def step(model: ControllerModel, s: ControllerState, m: Measurement, ref: Refere
     error = ref.target[:2] - position[:2]
     deviation = jnp.angle(jnp.exp(1j * (jnp.arctan2(error[1], error[0]) - yaw)))  # (-pi, pi]
     far = jnp.hypot(error[0], error[1]) > model.steer_radius
-    # turn to face the target unless it lies within steer_min of dead astern (then fly backwards)
-    off = jnp.minimum(jnp.abs(deviation), jnp.pi - jnp.abs(deviation))
-    steering = far & (off > jnp.where(s.steering, model.steer_release, model.steer_min)) & (jnp.abs(deviation) < jnp.pi - model.steer_min)
+    # turn to face the target, unless it lies within steer_min of dead astern: then fly backwards
+    astern = jnp.abs(deviation) >= jnp.pi - model.steer_min
+    steering = far & ~astern & (jnp.abs(deviation) > jnp.where(s.steering, model.steer_release, model.steer_min))
     axis = jnp.stack([jnp.cos(yaw), jnp.sin(yaw)])
     h_hold, h_integral, u_h = hybrid(model, error @ axis, velocity[:2] @ axis, s.h_hold, s.h_integral,
                                      model.V_H, model.vh_Kp, model.h_Kp, model.h_Ki, model.h_Kd)

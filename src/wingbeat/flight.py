@@ -5,8 +5,8 @@ scan integrates the vehicle with fixed steps (``vehicle.multirate_step``): both 
 classical RK4 at ``numerics.flight_steps_per_cycle`` steps per stroke (at least the wing model's
 stable count, ``wing.stable_steps``), the body by classical RK4 at ``numerics.wing_substeps``
 times that step, and the actuator lags exactly.  Both steps divide the control period and the
-stroke cycle.  Everything is a pure
-function of arrays, so flights batch with ``vmap`` (see :func:`simulate_batch`).
+stroke cycle.  Everything is a pure function of arrays, so flights batch with ``vmap`` (see
+:func:`simulate_batch`).
 
 A flight starts hovering at rest at ``start`` facing +x, trimmed: both joints at the stiffness
 whose lift carries the weight, the stroke bias that cancels the mean pitch moment, the wings in

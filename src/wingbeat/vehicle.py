@@ -7,8 +7,10 @@ of the continuous state.  Geometry (docs/conventions.md, "Wing geometry"): phi >
 forwards; the left wing is on +y.  The aerodynamics sees only the stroke motion (Section 3), not
 the body's own velocity or rates.
 
-The integrator works on :class:`Flat`, the state as a tuple of scalars: written out component by
-component, a batch of flights then runs as a few fused elementwise loops per RK4 step.
+The integrators work on :class:`Flat`, the state as a tuple of scalars: written out component by
+component, a batch of flights then runs as a few fused elementwise loops per RK4 step.  Flights use
+:func:`multirate_step` (the stiff wing pitch at a short step, the body at a long one);
+:func:`rk4_step` integrates the coupled system, :func:`derivative`, as one.
 """
 
 from __future__ import annotations
@@ -206,13 +208,17 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     the command held, are solved exactly: x(t + s) = x_c + (x(t) - x_c) exp(-rate s).
     """
     hw = h / substeps
-    lag = lambda x, target, rate, sigma: target + (x - target) * jnp.exp(-rate * sigma)  # noqa: E731
+    sides = (s.left, s.right)
 
     def actuators(sigma):
-        decay = jnp.exp(-model.beta_rate * sigma)
-        return Actuators(tuple(lag(w.k_rot, cmd.k_rot[i], model.k_rate, sigma) for i, w in enumerate((s.left, s.right))),
-                         tuple(lag(w.psi_0, cmd.psi_0[i], model.psi0_rate, sigma) for i, w in enumerate((s.left, s.right))),
-                         cmd.beta + (s.beta - cmd.beta) * decay, model.beta_rate * (cmd.beta - s.beta) * decay)
+        """The lagged joints and bias sigma after the step's start."""
+        def toward(x, target, rate):
+            return target + (x - target) * jnp.exp(-rate * sigma)
+
+        beta = toward(s.beta, cmd.beta, model.beta_rate)
+        return Actuators(tuple(toward(w.k_rot, cmd.k_rot[i], model.k_rate) for i, w in enumerate(sides)),
+                         tuple(toward(w.psi_0, cmd.psi_0[i], model.psi0_rate) for i, w in enumerate(sides)),
+                         beta, model.beta_rate * (cmd.beta - beta))
 
     def f(sigma, y):
         return pitch_and_wrench(model, t + sigma, y, actuators(sigma))
