@@ -220,21 +220,23 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
                          tuple(toward(w.psi_0, cmd.psi_0[i], model.psi0_rate) for i, w in enumerate(sides)),
                          beta, model.beta_rate * (cmd.beta - beta))
 
-    def f(sigma, y):
-        return pitch_and_wrench(model, t + sigma, y, actuators(sigma))
+    # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps: one actuator state each
+    acts = [actuators(j * 0.5 * hw) for j in range(2 * substeps + 1)]
+
+    def f(j, y):
+        return pitch_and_wrench(model, t + j * 0.5 * hw, y, acts[j])
 
     pitch, wrenches = _pitch(s), []
     for i in range(substeps):
-        sigma = i * hw
-        k1, wrench = f(sigma, pitch)
+        k1, wrench = f(2 * i, pitch)
         if i in (0, substeps // 2):
             wrenches.append(wrench)
-        k2, _ = f(sigma + 0.5 * hw, _axpy(0.5 * hw, k1, pitch))
-        k3, _ = f(sigma + 0.5 * hw, _axpy(0.5 * hw, k2, pitch))
-        k4, _ = f(sigma + hw, _axpy(hw, k3, pitch))
+        k2, _ = f(2 * i + 1, _axpy(0.5 * hw, k1, pitch))
+        k3, _ = f(2 * i + 1, _axpy(0.5 * hw, k2, pitch))
+        k4, _ = f(2 * i + 2, _axpy(hw, k3, pitch))
         pitch = _rk4_combine(pitch, k1, k2, k3, k4, hw)
-    end = actuators(h)
-    wrenches.append(pitch_and_wrench(model, t + h, pitch, end)[1])
+    end = acts[-1]
+    wrenches.append(f(2 * substeps, pitch)[1])
 
     def body(b, wrench):
         return _body_derivative(model, b, wrench, ext_force, ext_torque)
