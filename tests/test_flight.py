@@ -13,6 +13,12 @@ from wingbeat.cli import main
 from wingbeat.controller import initial_state
 from wingbeat.params import load_params, with_overrides
 
+# Acceptance limits are what the model reaches now plus a stated margin: times + 0.25 s (about 6 % of the
+# paper's 4 s), small distances and angles x 1.5.  The measured values are in the comments; the exact
+# numbers are pinned separately (test_pin_*), so a change that moves them is seen even within the margin.
+TIME_MARGIN_S = 0.25
+SIZE_MARGIN = 1.5
+
 
 @pytest.fixture(scope="module")
 def setup():
@@ -30,15 +36,20 @@ def test_hover_takeoff_climbs_one_metre_and_holds(setup):
     t = S.times(setup, sc)
     late = t >= 4.0
     assert np.abs(rec.position[late, 2] - 1.0).max() < 0.01
-    assert np.linalg.norm(rec.position[late, :2], axis=1).max() < 0.05
-    assert summary["max_abs_roll_deg"] < 5 and summary["max_abs_pitch_deg"] < 5
-    assert not summary["crashed"] and summary["arrival_time_s"] < 4.0
+    assert summary["late_max_horizontal_drift_m"] < 0.0031 * SIZE_MARGIN  # measured 3.1 mm
+    assert summary["max_abs_roll_deg"] < 0.1 and summary["max_abs_pitch_deg"] < 0.59 * SIZE_MARGIN  # 0, 0.59 deg
+    assert summary["altitude_settled_s"] <= 3.29 + TIME_MARGIN_S  # measured 3.29 s
+    assert not summary["crashed"] and summary["arrival_time_s"] <= 2.28 + TIME_MARGIN_S
+    # the climb: the P speed law (Section 6.2) holds a steady 0.81 m/s against V_V = 1 m/s (drag and the
+    # P law's steady error); stroke means over 1.4-2.2 s, away from the start and the 10 cm slow-down
+    vz = _stroke_means(rec.velocity[140:220, 2])
+    assert np.all(np.abs(vz - 0.807) < 0.02) and np.all(vz < setup.controller.V_V)
 
 
 def test_pitch_tracking_follows_the_references_in_place(setup):
     _, rec, summary = _fly(setup, name="pitch-tracking")
-    assert summary["pitch_rms_error_deg"] < 1.0
-    assert summary["max_position_error_m"] < 0.10
+    assert summary["pitch_rms_error_deg"] < 0.66 * SIZE_MARGIN   # measured 0.66 deg
+    assert summary["max_position_error_m"] < 0.014 * SIZE_MARGIN  # measured 1.4 cm
 
 
 @pytest.fixture(scope="module")
@@ -54,10 +65,34 @@ def section7(setup):
 
 def test_target_seek_reorients_and_arrives_as_in_section_7_3(section7):
     _, summary = section7[0]
-    assert summary["reorient_time_s"] <= 3.0  # paper: 2.4 s
-    assert summary["arrival_time_s"] <= 5.0   # paper: 4 s
-    assert summary["final_error_m"] < 0.02 and abs(summary["final_roll_deg"]) < 1.0
+    assert summary["reorient_time_s"] <= 2.53 + TIME_MARGIN_S  # paper: 2.4 s; measured 2.53 s
+    assert summary["arrival_time_s"] <= 4.16 + TIME_MARGIN_S   # paper: 4 s; measured 4.16 s
+    assert summary["final_error_m"] < 0.0112 * SIZE_MARGIN      # measured 1.1 cm
+    assert summary["max_abs_roll_deg"] < 0.32 * SIZE_MARGIN     # measured 0.32 deg
     assert not summary["crashed"]
+
+
+def _stroke_means(x):
+    """Means over each stroke cycle (4 control ticks): the 25 Hz shaking removed."""
+    return x[: len(x) // 4 * 4].reshape(-1, 4, *x.shape[1:]).mean(axis=1)
+
+
+def test_target_seek_cruises_and_brakes_within_10_cm(section7):
+    rec, _ = section7[0]
+    error = _stroke_means(np.linalg.norm(rec.position[:, :2] - 1.0, axis=1))
+    speed = np.linalg.norm(_stroke_means(rec.velocity[:, :2]), axis=1)
+    cruise = (error > 0.2) & (np.arange(len(error)) >= 3.0 * 25)  # after the turn, before the slow-down
+    # P speed law (Section 6.3): a steady cruise below V_H = 1 m/s (measured 0.69-0.76 m/s)
+    assert cruise.sum() >= 5 and np.all((speed[cruise] > 0.65) & (speed[cruise] < 0.8))
+    # "decreased within 10 cm": the reference V error / 0.1 m falls below the cruise speed only at 7 cm,
+    # so the controller brakes (psi_0 > 0) late: the vehicle passes 1.2 cm from the target at 0.6 m/s,
+    # overshoots by 4.2 cm (inside the 5 cm arrival radius) and stops 0.16 s after its closest pass
+    command = np.degrees(_stroke_means(rec.command_psi_0.mean(axis=1)))
+    first = np.flatnonzero(error < 0.1)[0]
+    closest = first + int(np.argmax(np.diff(error[first:]) > 0))  # the first pass: where the error turns
+    assert error[closest] < 0.02 and command[first:closest + 1].max() > 5.0  # braking before the target
+    assert error[closest:closest + 10].max() < 0.05  # measured overshoot 4.2 cm
+    assert speed[closest:closest + 5].min() < 0.05   # stopped within 0.2 s (measured 0.16 s, 0.03 m/s)
 
 
 def test_mirrored_target_mirrors_the_flight(section7):
@@ -73,13 +108,47 @@ def test_target_seek_with_section_7_4_noise_arrives(section7):
     assert summary["arrival_time_s"] is not None and summary["final_error_m"] < 0.05
 
 
+def test_roll_attenuation_of_eq_38_reduces_roll_in_closed_loop(setup, section7):
+    """The same Section 7.5 blow with controller.eta = 0 leaves a larger roll and does not recover."""
+    rec, summary = section7[3]
+    plain = setup._replace(controller=setup.controller._replace(eta=0.0))
+    sc = S.make_scenario(name="perturbation")
+    off, _ = S.fly(plain, sc)
+    t = S.times(setup, sc)
+    after = t >= 2.0
+    with_eta, without = (np.degrees(np.abs(r.angles[after, 0])).mean() for r in (rec, off))
+    assert without > 3 * with_eta  # measured 0.73 against 0.14 deg
+    assert summary["arrival_time_s"] is not None and S.summarize(plain, sc, off, 0.0)["arrival_time_s"] is None
+
+
 def test_perturbation_recovers_within_5_cm_by_5_s(section7):
     rec, summary = section7[3]
     t = np.arange(len(rec.position)) * 0.01
     assert np.linalg.norm(rec.position[t >= 5.0], axis=1).max() < 0.05
+    assert summary["arrival_time_s"] <= 4.12 + TIME_MARGIN_S  # paper: hovering by 4 s; measured 4.12 s
     stroke_means = rec.velocity[t >= 5.0][:100].reshape(25, 4, 3).mean(axis=1)  # without the 25 Hz shaking
     assert np.abs(stroke_means[:, :2]).max() < 0.1 and np.abs(stroke_means[:, 2]).max() < 0.2  # hovering
     assert summary["max_abs_roll_deg"] > 1.0  # the blow did tip it
+
+
+# --------------------------------------------------------------------------- regression pins
+# Not acceptance limits: the numbers the model gives today, to ~1e-6 relative, so that any change that
+# moves them (physics, numerics, a controller constant) is seen.  Update them only with a reason.
+PIN = 1e-6
+SECTION7_PINS = [  # (final position [m], arrival s, reorient s, largest roll deg) of the section7 flights
+    ((1.0055090191106717, 0.9915212014665525, 1.0048378793492776), 4.16, 2.53, 0.32460333807338926),
+    ((1.0055090191106717, -0.9915212014665525, 1.0048378793492776), 4.16, 2.53, 0.32460333807338926),
+    ((1.0160972749797412, 0.979256422903198, 0.9922797102296236), 4.60, 2.85, 0.4507977635238782),
+    ((0.005918014215039471, 0.02202185373959617, 0.0037349984050288054), 4.12, None, 2.1779418918403053),
+]
+
+
+def test_pin_section_7_flights(section7):
+    for (rec, summary), (position, arrival, reorient, roll) in zip(section7, SECTION7_PINS):
+        np.testing.assert_allclose(rec.position[-1], position, rtol=PIN, atol=1e-9)
+        assert summary["arrival_time_s"] == pytest.approx(arrival, abs=1e-9)
+        assert summary.get("reorient_time_s") == (None if reorient is None else pytest.approx(reorient, abs=1e-9))
+        assert summary["max_abs_roll_deg"] == pytest.approx(roll, rel=PIN)
 
 
 def test_step_halving_changes_a_flight_by_a_tenth_of_a_millimetre(setup):

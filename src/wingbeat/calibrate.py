@@ -12,6 +12,7 @@ normally held at a physical value and only b_psi is fitted.
 from __future__ import annotations
 
 import math
+from functools import lru_cache
 from typing import NamedTuple
 
 import jax
@@ -24,6 +25,7 @@ from .wing import periodic_state, stable_steps, wing_model
 
 K_STAR = 1.4e-3
 TARGETS = {"lift_0": 0.7252, "lift_15": 0.6366, "thrust_15": 0.3098}
+CONDITIONS = ("lift(0)", "lift(-15)", "thrust(-15)", "k* (dL/dlog k = 0)")  # the rows of Calibration.residuals
 # Search box.  Fixed-step RK4 must be stable in all of it, so one static step count serves the
 # whole fit: the box's stiffest corner (lightest, most damped wing) sets it.
 J_BOUNDS = (1e-10, 1e-6)
@@ -33,15 +35,20 @@ B_BOUNDS = (1e-8, 1.2e-5)
 class Calibration(NamedTuple):
     J_psi: float
     b_psi: float
-    residuals: np.ndarray  # relative misfits of the four conditions
+    residuals: np.ndarray  # relative misfits of all four conditions (CONDITIONS), fitted or not
     cost: float
 
 
 def _conditions(params: Params, J_min: float):
     base = wing_model(params)
-    weight = params.weight
     steps = stable_steps(base._replace(J=J_min, b=B_BOUNDS[1]), K_STAR, params.numerics.steps_per_cycle)
-    tol, cycles = params.numerics.periodic_tol, params.numerics.max_cycles
+    n = params.numerics
+    return _compiled(base._replace(J=0.0, b=0.0), params.weight, steps, n.max_cycles, n.periodic_tol)
+
+
+@lru_cache(maxsize=8)
+def _compiled(base, weight: float, steps: int, cycles: int, tol: float):
+    """The residuals and their Jacobian, compiled once per model (J_psi and b_psi are their arguments)."""
     psi15 = math.radians(-15.0)
 
     def state(model, k, psi_0):
@@ -62,8 +69,12 @@ def _conditions(params: Params, J_min: float):
     return jax.jit(residuals), jax.jit(jax.jacfwd(residuals))
 
 
-def calibrate_section4(params: Params, fit_J: bool = False, b0: float = 5e-6) -> Calibration:
-    """Least-squares b_psi (and J_psi if ``fit_J``) for the Section 4 numbers, the rest as given."""
+def calibrate_section4(params: Params, fit_J: bool = False, b0: float = 5e-6,
+                       use: tuple[int, ...] = (0, 1, 2, 3)) -> Calibration:
+    """Least-squares b_psi (and J_psi if ``fit_J``) for the Section 4 numbers, the rest as given.
+
+    ``use`` picks the conditions fitted (indices into CONDITIONS): leaving one out predicts it.
+    """
     J0 = params.wing.J_psi
     if not fit_J and not J_BOUNDS[0] <= J0 <= J_BOUNDS[1]:
         raise ValueError(f"wing.J_psi = {J0:g} is outside the calibration range {J_BOUNDS}")
@@ -77,8 +88,9 @@ def calibrate_section4(params: Params, fit_J: bool = False, b0: float = 5e-6) ->
         y[free] = x
         return y
 
-    sol = least_squares(lambda x: np.asarray(fun(full(x))), x0[free],
-                        jac=lambda x: np.asarray(jac(full(x)))[:, free],
+    rows = list(use)
+    sol = least_squares(lambda x: np.asarray(fun(full(x)))[rows], x0[free],
+                        jac=lambda x: np.asarray(jac(full(x)))[rows][:, free],
                         bounds=(lo[free], hi[free]), xtol=1e-10, ftol=1e-12)
     J, b = np.exp(full(sol.x))
-    return Calibration(float(J), float(b), np.asarray(sol.fun), float(sol.cost))
+    return Calibration(float(J), float(b), np.asarray(fun(full(sol.x))), float(sol.cost))

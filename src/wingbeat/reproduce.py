@@ -11,7 +11,7 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from . import __version__
-from .calibrate import calibrate_section4
+from .calibrate import CONDITIONS, calibrate_section4
 from .forcemap import force_map, point_forces, stroke_history
 from .params import load_params, with_overrides
 from .plots import forcemap_figures, stroke_figure
@@ -30,6 +30,7 @@ class Row:
     claim: str            # how the paper states it
     values: dict[str, float]
     check: str            # "rel" compare to paper, "below" / "above": value must lie below / above paper
+    basis: str            # for the default preset: fitted (used by calibrate), chosen or predicted
 
 
 def lift_optimum(params, lo=3e-4, hi=1.5e-2, n=80) -> float:
@@ -65,19 +66,22 @@ def build_rows(numbers: dict[str, dict[str, float]]) -> list[Row]:
     def vals(key):
         return {p: numbers[p][key] for p in numbers}
 
+    fit, mirror = "fitted", "fitted (mirror of -15 deg)"
     return [
-        Row("mean lift per wing at k* = 1.4e-3, psi_0 = 0 [weights]", 0.7252, "0.7252 g", vals("lift0"), "rel"),
-        Row("mean thrust per wing there [weights]", 9.312e-7, "9.312e-7 g (~0)", vals("thrust0"), "abs"),
-        Row("mean lift at psi_0 = -15 deg", 0.6366, "0.6366 g", vals("lift_m15"), "rel"),
-        Row("mean lift at psi_0 = +15 deg", 0.6366, "0.6366 g", vals("lift_p15"), "rel"),
-        Row("mean thrust at psi_0 = -15 deg", 0.3098, "+0.3098 g", vals("thrust_m15"), "rel"),
-        Row("mean thrust at psi_0 = +15 deg", -0.3098, "-0.3098 g", vals("thrust_p15"), "rel"),
-        Row("lift-optimal stiffness k* at psi_0 = 0 [N m/rad]", K_STAR, "1.4e-3", vals("k_star"), "rel"),
-        Row("largest lift loss for psi_0 within +-15 deg at k*", 0.13, "no larger than 13 %", vals("lift_loss15"), "below"),
+        Row("mean lift per wing at k* = 1.4e-3, psi_0 = 0 [weights]", 0.7252, "0.7252 g", vals("lift0"), "rel", fit),
+        Row("mean thrust per wing there [weights]", 9.312e-7, "9.312e-7 g (~0)", vals("thrust0"), "abs",
+            "predicted (symmetry)"),
+        Row("mean lift at psi_0 = -15 deg", 0.6366, "0.6366 g", vals("lift_m15"), "rel", fit),
+        Row("mean lift at psi_0 = +15 deg", 0.6366, "0.6366 g", vals("lift_p15"), "rel", mirror),
+        Row("mean thrust at psi_0 = -15 deg", 0.3098, "+0.3098 g", vals("thrust_m15"), "rel", fit),
+        Row("mean thrust at psi_0 = +15 deg", -0.3098, "-0.3098 g", vals("thrust_p15"), "rel", mirror),
+        Row("lift-optimal stiffness k* at psi_0 = 0 [N m/rad]", K_STAR, "1.4e-3", vals("k_star"), "rel", fit),
+        Row("largest lift loss for psi_0 within +-15 deg at k*", 0.13, "no larger than 13 %", vals("lift_loss15"), "below",
+            "predicted"),
         Row("lift at the nominal k_rot = 3.7e-3 (hover needs 0.5)", 0.5, "enough to hover", vals("lift_nominal"),
-            "above"),
+            "above", "predicted"),
         Row("lift at the stiffest k_rot = 1.11e-2 (descent needs < 0.5)", 0.5, "range used to descend",
-            vals("lift_kmax"), "below"),
+            vals("lift_kmax"), "below", "predicted"),
     ]
 
 
@@ -94,10 +98,11 @@ def _cell(row: Row, value: float) -> str:
 
 def report_table(rows: list[Row]) -> str:
     presets = list(rows[0].values)
-    head = "| quantity | paper | " + " | ".join(f"`{p}`" for p in presets) + " |"
-    lines = [head, "|" + "---|" * (2 + len(presets))]
+    head = "| quantity | paper | " + " | ".join(f"`{p}`" for p in presets) + f" | basis (`{presets[0]}`) |"
+    lines = [head, "|" + "---|" * (3 + len(presets))]
     for r in rows:
-        lines.append(f"| {r.quantity} | {r.claim} | " + " | ".join(_cell(r, r.values[p]) for p in presets) + " |")
+        lines.append(f"| {r.quantity} | {r.claim} | " + " | ".join(_cell(r, r.values[p]) for p in presets)
+                     + f" | {r.basis} |")
     return "\n".join(lines)
 
 
@@ -111,6 +116,24 @@ def calibration_profile(printed) -> str:
     for J in PROFILE_J:
         cal = calibrate_section4(with_overrides(printed, wing={"J_psi": J}))
         lines.append(f"| {J:.1e} | {cal.b_psi:.3e} | " + " | ".join(f"{r:+.2%}" for r in cal.residuals) + " |")
+    return "\n".join(lines)
+
+
+def leave_one_out(params) -> str:
+    """Markdown table: b_psi fitted on three of the four Section 4 conditions, the fourth predicted."""
+    paper = {"lift0": 0.7252, "lift_m15": 0.6366, "thrust_m15": 0.3098, "k_star": K_STAR}
+    lines = ["| left out | b_psi fitted on the other three [N m s] | predicted | paper | misfit |", "|---|---|---|---|---|"]
+    for left_out, key in enumerate(paper):
+        cal = calibrate_section4(params, use=tuple(i for i in range(4) if i != left_out))
+        fitted = with_overrides(params, wing={"b_psi": cal.b_psi})
+        if key == "k_star":
+            value = lift_optimum(fitted)
+        else:
+            psi0 = 0.0 if key == "lift0" else -15.0
+            kind = "thrust" if key.startswith("thrust") else "lift"
+            value = point_forces(fitted, K_STAR, psi0)[f"mean_{kind}_per_weight"]
+        lines.append(f"| {CONDITIONS[left_out]} | {cal.b_psi:.3e} | {value:.4g} | {paper[key]:.4g} | "
+                     f"{(value - paper[key]) / paper[key]:+.1%} |")
     return "\n".join(lines)
 
 
@@ -147,27 +170,33 @@ def flight_section(out: Path, log=print) -> str:
     h, p, ts, tn, pt = (runs[k] for k in ("hover-takeoff", "pitch-tracking", "target-seek", "target-seek-noise",
                                            "perturbation"))
     ts12, ahead = runs["target-seek-12s"], runs["target-seek-cop-ahead"]
+    k_unit, side, filt = "chosen (k_unit)", "chosen (side of U)", "chosen (side of U, roll filter)"
     rows = [
-        ("7.1 takeoff: altitude within 1 cm of 1 m from", "smooth, negligible error", _s(h["altitude_settled_s"])),
-        ("7.1 takeoff: horizontal drift after t = 4 s", "quickly restabilised", _s(h["late_max_horizontal_drift_m"], "m", 3)),
-        ("7.1 takeoff: largest roll / pitch", "negligible", f"{h['max_abs_roll_deg']:.2f} / {h['max_abs_pitch_deg']:.2f} deg"),
-        ("7.2 pitch tracking: rms pitch error, 0.3 s after each step", "keeps up", _s(p["pitch_rms_error_deg"], "deg")),
-        ("7.2 pitch tracking: largest distance from the start", "stays close", _s(p["max_position_error_m"], "m", 3)),
-        ("7.3 target seek: reoriented (heading within 2 deg)", "2.4 s", _s(ts["reorient_time_s"])),
-        ("7.3 target seek: altitude within 1 cm", "3.4 s", _s(ts["altitude_settled_s"])),
-        ("7.3 target seek: target reached (within 5 cm)", "4 s", _s(ts["arrival_time_s"])),
+        ("7.1 takeoff: altitude within 1 cm of 1 m from", "smooth, negligible error", _s(h["altitude_settled_s"]), k_unit),
+        ("7.1 takeoff: horizontal drift after t = 4 s", "quickly restabilised", _s(h["late_max_horizontal_drift_m"], "m", 3),
+         "predicted"),
+        ("7.1 takeoff: largest roll / pitch", "negligible", f"{h['max_abs_roll_deg']:.2f} / {h['max_abs_pitch_deg']:.2f} deg",
+         "predicted"),
+        ("7.2 pitch tracking: rms pitch error, 0.3 s after each step", "keeps up", _s(p["pitch_rms_error_deg"], "deg"),
+         "predicted"),
+        ("7.2 pitch tracking: largest distance from the start", "stays close", _s(p["max_position_error_m"], "m", 3),
+         "predicted"),
+        ("7.3 target seek: reoriented (heading within 2 deg)", "2.4 s", _s(ts["reorient_time_s"]), side),
+        ("7.3 target seek: altitude within 1 cm", "3.4 s", _s(ts["altitude_settled_s"]), side),
+        ("7.3 target seek: target reached (within 5 cm)", "4 s", _s(ts["arrival_time_s"]), filt),
         ("7.3 target seek: final error at 6 s / largest roll", "hovering at the target",
-         f"{ts['final_error_m']:.3f} m / {ts['max_abs_roll_deg']:.2f} deg"),
-        ("7.3 target seek, 12 s run: final error", "hovering at the target", _s(ts12["final_error_m"], "m", 3)),
+         f"{ts['final_error_m']:.3f} m / {ts['max_abs_roll_deg']:.2f} deg", filt),
+        ("7.3 target seek, 12 s run: final error", "hovering at the target", _s(ts12["final_error_m"], "m", 3), filt),
         (f"7.3 with the CoP ahead of the CoM (`{OTHER_READING}`): reoriented / reached / error at 6 s", "2.4 s / 4 s",
-         f"{_s(ahead['reorient_time_s'])} / {_s(ahead['arrival_time_s'])} / {ahead['final_error_m']:.3f} m"),
+         f"{_s(ahead['reorient_time_s'])} / {_s(ahead['arrival_time_s'])} / {ahead['final_error_m']:.3f} m",
+         "contrast (the other side of U)"),
         ("7.4 noise 2 mm / 1 deg (seed 0): reached / final error", "reached, little degradation",
-         f"{_s(tn['arrival_time_s'])} / {tn['final_error_m']:.3f} m"),
-        ("7.5 perturbation: back within 5 cm of the origin", "hovering by 4 s", _s(pt["arrival_time_s"])),
-        ("7.5 perturbation: final error at 6 s", "recovered", _s(pt["final_error_m"], "m", 3)),
+         f"{_s(tn['arrival_time_s'])} / {tn['final_error_m']:.3f} m", "chosen (roll filter); one seed, see the rates below"),
+        ("7.5 perturbation: back within 5 cm of the origin", "hovering by 4 s", _s(pt["arrival_time_s"]), side),
+        ("7.5 perturbation: final error at 6 s", "recovered", _s(pt["final_error_m"], "m", 3), side),
     ]
     crashed = [k for k, r in runs.items() if r["crashed"]]
-    lines = ["| experiment | paper | ours |", "|---|---|---|"] + [f"| {a} | {b} | {c} |" for a, b, c in rows]
+    lines = ["| experiment | paper | ours | basis |", "|---|---|---|---|"] + [f"| {' | '.join(r)} |" for r in rows]
     lines.append("")
     lines.append(f"Crashed: {', '.join(crashed) if crashed else 'none'}.  Hover trim: k_rot = {s.trim.k_rot:.4g} N m/rad, "
                  f"beta = {math.degrees(s.trim.beta):.2f} deg, psi_0 = {math.degrees(s.trim.psi_0):.2f} deg; RK4 steps: "
@@ -230,9 +259,11 @@ def run(out: Path, log=print) -> Path:
     numbers = {p: section4_numbers(load_params(p)) for p in PRESETS}
     log("Fitting b_psi to the printed numbers for a range of J_psi")
     profile = calibration_profile(load_params("mahjoubi2012-printed"))
+    log("Leave-one-out: b_psi fitted on three Section 4 conditions, the fourth predicted")
+    loo = leave_one_out(params)
     flights = flight_section(out, log)
     noise = noise_section(out, log)
-    text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile,
+    text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile, loo=loo,
                          flights=flights, noise=noise, seconds=time.perf_counter() - t0)
     write_text(text, out / "report.md")
     log(f"wrote {out / 'report.md'}")
@@ -243,7 +274,10 @@ REPORT = """# wingbeat reproduction report
 
 wingbeat {version}: Mahjoubi & Byl (2012), Sections 4, 6 and 7.  Forces are per wing, in units of the
 body weight m_body g (the paper's "g-Force").  Percentages are deviations from the paper's value;
-yes/NO says whether the paper's qualitative claim holds.  Presets (see docs/reproduction.md):
+yes/NO says whether the paper's qualitative claim holds.  Each row says what it rests on: *fitted* (one of
+the conditions `wingbeat calibrate` fits b_psi to, or its mirror image, so it agrees by construction),
+*chosen* (a reading of something the paper leaves open, picked because it reproduces this number) or
+*predicted* (nothing was tuned to it).  Presets (see docs/reproduction.md):
 
 - `mahjoubi2012` (default): Table 1 except J_psi = 1.0e-9 kg m^2 (a light wing) and b_psi = 5.7e-6 N m s, fitted
   from the paper's Section 4 numbers.
@@ -262,6 +296,12 @@ J_psi -> 0, so J_psi is not identifiable from the paper; the default preset take
 J_psi = 1e-9 kg m^2 and the b_psi fitted at it.
 
 {profile}
+
+**Leave one out.**  The default preset's b_psi is fitted to four conditions, so those rows above agree by
+construction.  Fitting it to three of them (J_psi = 1e-9 kg m^2) and predicting the fourth shows how
+much each one is implied by the others:
+
+{loo}
 
 ## Section 7: flight experiments (preset `mahjoubi2012`)
 
