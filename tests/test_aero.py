@@ -42,3 +42,13 @@ def test_rotational_force_opposes_pitch_velocity(params):
         extra = wing_forces(model, 0.3, dpsi, 120.0).normal - base
         assert np.sign(extra) == -np.sign(dpsi)
         assert math.isclose(abs(extra), model.K_rot * 120.0 * 50.0, rel_tol=1e-12)
+
+
+def test_tangential_force_near_the_c_t_cutoff_of_the_preset(params):
+    """Eq 19 up to 45 deg exactly: at alpha = 42 deg C_T = 0.4 cos^2(84 deg) > 0, at 46 deg it is 0."""
+    model = wing_model(params)
+    assert math.isclose(model.C_T_cutoff, math.radians(45), rel_tol=1e-15)
+    for alpha, c_t in ((42.0, 0.4 * math.cos(math.radians(84)) ** 2), (46.0, 0.0)):
+        psi = math.radians(90 - alpha)  # sin(alpha) = |cos psi|
+        f = wing_forces(model, psi, 0.0, 150.0)
+        assert math.isclose(float(f.tangential), -model.K_trs * c_t * 150.0**2, rel_tol=1e-12, abs_tol=0.0)

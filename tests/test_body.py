@@ -89,3 +89,27 @@ def test_rotational_damping_decays_rates():
     model = body_model(p)
     s = integrate(model, rest(rates=(0.0, 0.0, 1.0)), jnp.zeros(3), jnp.zeros(3), 0.01, 400)
     assert math.isclose(float(s.rates[2]), math.exp(-p.body.b_omega * 0.01 / p.body.J_zz), rel_tol=1e-7)
+
+
+def test_newton_euler_matches_a_hand_calculation_with_every_component_non_zero():
+    """Eqs 32-33 term by term: moving, tilted, rotating, pushed and twisted, so no term can vanish."""
+    p = load_params()
+    model = body_model(p)
+    q = np.array([0.9, 0.2, -0.3, 0.25])
+    q /= np.linalg.norm(q)
+    v, om = np.array([0.4, -0.3, 0.2]), np.array([1.5, 2.0, -0.7])
+    force, torque = np.array([0.01, -0.02, 0.05]), np.array([2e-4, -1e-4, 3e-4])
+    d = body_derivative(model, BodyState(jnp.array([0.1, -0.2, 0.3]), jnp.asarray(v), jnp.asarray(q), jnp.asarray(om)),
+                        jnp.asarray(force), jnp.asarray(torque))
+    R = np.asarray(rotation_matrix(q))
+    m, J = p.body.m_body, np.array([p.body.J_xx, p.body.J_yy, p.body.J_zz])
+    gravity = R.T @ np.array([0.0, 0.0, -9.81])  # world gravity seen in the body frame
+    v_dot = force / m + gravity - p.body.b_v * np.linalg.norm(v) * v / m - np.cross(om, v)  # Eq 32
+    om_dot = (torque - np.cross(om, J * om) - p.body.b_omega * om) / J  # Eq 33
+    w, x, y, z = q
+    q_dot = 0.5 * np.array([[w, -x, -y, -z], [x, w, -z, y], [y, z, w, -x], [z, -y, x, w]]) @ np.r_[0.0, om]
+    np.testing.assert_allclose(d.position, R @ v, rtol=1e-12)
+    np.testing.assert_allclose(d.velocity, v_dot, rtol=1e-12)
+    np.testing.assert_allclose(d.rates, om_dot, rtol=1e-12)
+    np.testing.assert_allclose(d.attitude, q_dot, rtol=1e-12)
+    assert np.all(np.abs(np.cross(om, v)) > 0.02 * np.abs(v_dot))  # omega x v is felt in every component

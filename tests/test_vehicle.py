@@ -33,7 +33,8 @@ def test_lever_arms_reproduce_table_2_at_rest(params):
     vm = vehicle_model(params)
     _, (mx, my, mz) = wing_wrench(vm, LEFT, 0.0, 1.0, 0.0, 1.0, 1.0, 0.0)  # unit lift at phi = psi = 0
     # a unit lift at (U, R, H) gives the moment (R, -U, 0): Table 2's R(0) and U(0), the CoP behind
-    # the CoM, so that lift alone pitches the nose up (a negative pitch moment)
+    # the CoM, so that lift alone pitches the nose down (a positive pitch moment; positive pitch is nose
+    # down), which the trim's forward stroke bias cancels
     assert (mx, my, mz) == pytest.approx((6.35e-2, 5.8e-3, 0.0))
 
 
@@ -114,6 +115,14 @@ def test_hover_trim_is_near_nominal_and_holds_altitude_open_loop(trimmed):
     means = np.asarray(samples.position).reshape(10, n, 3).mean(axis=1)
     assert np.abs(means).max() < 1e-4  # cycle-mean position stays put within 0.1 mm
     assert np.degrees(np.abs(np.asarray(samples.angles))).max() < 1.0  # the 25 Hz shaking only
+
+
+def test_pin_hover_trim(trimmed):
+    """Regression pin (not an acceptance limit): today's trim to 1e-6 relative."""
+    t = trimmed.trim
+    assert t.k_rot == pytest.approx(0.004120148315955202, rel=1e-6)
+    assert t.beta == pytest.approx(0.1128116631693229, rel=1e-6)
+    assert t.psi_0 == pytest.approx(0.011779577893080428, rel=1e-6)
 
 
 def test_off_trim_stiffness_climbs_or_sinks(trimmed):

@@ -9,7 +9,7 @@ from scipy.optimize import brentq
 from wingbeat.aero import wing_forces
 from wingbeat.forcemap import force_map, point_forces
 from wingbeat.params import load_params, with_overrides
-from wingbeat.reproduce import lift_optimum
+from wingbeat.reproduce import section4_numbers
 from wingbeat.wing import cycle_history_jit, periodic_state_jit, stable_steps, wing_model
 
 
@@ -66,19 +66,49 @@ def test_quasi_static_limit():
     assert math.isclose(float(st.mean_lift), static_lift, rel_tol=5e-3)
 
 
-def test_default_preset_reproduces_section_4(params):
-    """The acceptance numbers of the force analysis."""
-    at0 = point_forces(params, 1.4e-3, 0.0)
-    assert abs(at0["mean_lift_per_weight"] / 0.7252 - 1) < 0.03
-    assert abs(at0["mean_thrust_per_weight"]) < 1e-3
-    for sign in (-1, 1):
-        r = point_forces(params, 1.4e-3, sign * 15.0)
-        assert abs(r["mean_lift_per_weight"] / 0.6366 - 1) < 0.03
-        assert abs(r["mean_thrust_per_weight"] / (-sign * 0.3098) - 1) < 0.05
-    assert abs(lift_optimum(params) / 1.4e-3 - 1) < 0.10
-    # Section 6.2: the nominal stiffness lifts the vehicle, the stiffest one does not.
-    assert point_forces(params, 3.7e-3, 0.0)["mean_lift_per_weight"] > 0.5
-    assert point_forces(params, 1.11e-2, 0.0)["mean_lift_per_weight"] < 0.5
+@pytest.fixture(scope="module")
+def section4(params):
+    return section4_numbers(params)
+
+
+def test_default_preset_reproduces_section_4(section4):
+    """The acceptance numbers of the force analysis: measured deviation x 1.5 (lift +1.6 %, lift at 15 deg
+    +1.9 %, thrust +0.6 %, k* +3.3 %).  Four of them are fitted (docs/reproduction.md)."""
+    n = section4
+    assert abs(n["lift0"] / 0.7252 - 1) < 0.025
+    assert abs(n["thrust0"]) < 1e-6
+    for key in ("lift_m15", "lift_p15"):
+        assert abs(n[key] / 0.6366 - 1) < 0.03
+    for key, sign in (("thrust_m15", 1), ("thrust_p15", -1)):
+        assert abs(n[key] / (sign * 0.3098) - 1) < 0.01
+    assert abs(n["k_star"] / 1.4e-3 - 1) < 0.05
+    # predicted, not fitted: Section 6.2, the nominal stiffness lifts the vehicle, the stiffest one does not
+    assert n["lift_nominal"] > 0.5 and n["lift_kmax"] < 0.5
+    assert n["lift_loss15"] <= 0.13  # Section 4.2: "no larger than 13 %" within +-15 deg (measured 12.0 %)
+
+
+def test_shape_of_figs_9_10(params):
+    """Fig 10b: psi_0 between +-40 deg gives ever more thrust (odd in psi_0), the most near 40 deg; Fig 10a:
+    at psi_0 = 0 stiffness changes lift but not thrust; lift falls off monotonically with |psi_0|."""
+    psi0 = np.arange(0.0, 50.0, 5.0)
+    ds = force_map(params, [1.4e-3, 3.7e-3], psi0, progress=False)
+    thrust, lift = ds.mean_thrust_per_weight.values, ds.mean_lift_per_weight.values
+    forwards = -thrust[0]  # at k*; psi_0 > 0 thrusts backwards
+    assert np.all(np.diff(forwards[psi0 <= 40]) > 0) and forwards[psi0 == 45] < forwards[psi0 == 40]
+    assert np.all(np.diff(lift, axis=1) < 0)
+    assert np.abs(thrust[:, 0]).max() < 1e-6 and lift[0, 0] - lift[1, 0] > 0.2
+
+
+# --------------------------------------------------------------------------- regression pins
+# Not acceptance limits: today's numbers to 1e-6 relative, so that a change that moves them is seen.
+SECTION4_PINS = {"lift0": 0.7365396382608285, "lift_m15": 0.6483871706436369, "lift_p15": 0.6483871698069394,
+                 "thrust_m15": 0.31176039527123917, "thrust_p15": -0.3117603944345455, "k_star": 0.0014467838315105628,
+                 "lift_loss15": 0.1196846223538508, "lift_nominal": 0.5202003205659557, "lift_kmax": 0.2055373465321592}
+
+
+def test_pin_section_4_numbers(section4):
+    for key, value in SECTION4_PINS.items():
+        assert section4[key] == pytest.approx(value, rel=1e-6), key
 
 
 def test_printed_inertia_leaves_the_wing_almost_still():
