@@ -93,7 +93,7 @@ def test_rotational_damping_decays_rates():
 
 def test_newton_euler_matches_a_hand_calculation_with_every_component_non_zero():
     """Eqs 32-33 term by term: moving, tilted, rotating, pushed and twisted, so no term can vanish."""
-    p = load_params()
+    p = with_overrides(load_params(), body={"J_xx": 1e-5, "J_yy": 2e-5, "J_zz": 2.5e-5})  # every gyroscopic term
     model = body_model(p)
     q = np.array([0.9, 0.2, -0.3, 0.25])
     q /= np.linalg.norm(q)

@@ -1,0 +1,198 @@
+"""Mutation trial of the test suite (`make mutants`; not part of CI).
+
+Each mutation is one plausible one-line physics bug: (file under src/wingbeat, exact original text,
+replacement, the tests that should catch it).  The script first checks that every original text occurs
+exactly once (a file edited since the list was written makes it stop, naming the stale patterns), then
+copies src/ and tests/ to a temporary folder once and, for each mutation in turn, writes the mutated
+file there, runs its tests (stopping at the first failure) and puts the file back.  The working tree
+is never touched.  Exit status: 0 if every mutation is caught, 1 if one is missed, 2 on a stale pattern.
+
+    python tools/mutants.py            # all of them
+    python tools/mutants.py body aero  # those whose name contains one of the words
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import NamedTuple
+
+ROOT = Path(__file__).resolve().parents[1]
+PACKAGE = Path("src/wingbeat")
+TIMEOUT_S = 900  # a mutation that makes the tests hang counts as caught, and says so
+
+
+class Mutant(NamedTuple):
+    name: str
+    file: str      # relative to src/wingbeat
+    original: str  # must occur exactly once in the file
+    mutated: str
+    tests: tuple[str, ...]  # pytest arguments
+
+
+AERO = ("tests/test_aero.py", "tests/test_wing.py")
+WING = ("tests/test_wing.py",)
+BODY = ("tests/test_body.py",)
+VEHICLE = ("tests/test_vehicle.py",)
+CONTROL = ("tests/test_controller.py",)
+
+MUTANTS = [
+    # aerodynamics (Eqs 18-26, 30-31)
+    Mutant("aero: C_N ~ sin^2 alpha", "aero.py", "return C_N_max * sin_alpha", "return C_N_max * sin_alpha**2", AERO),
+    Mutant("aero: C_T ~ cos 2 alpha, not its square", "aero.py", "C_T_max * cos_2alpha**2", "C_T_max * cos_2alpha", AERO),
+    Mutant("aero: C_T cutoff at 40 deg", "params.py", '"angle of attack above which C_T = 0 (Eq 19)", default=45.0',
+           '"angle of attack above which C_T = 0 (Eq 19)", default=40.0', AERO),
+    Mutant("aero: rotational force along the pitch velocity", "aero.py",
+           "f_rot = -model.K_rot * jnp.abs(phi_dot) * psi_dot", "f_rot = model.K_rot * jnp.abs(phi_dot) * psi_dot", AERO),
+    Mutant("aero: lift projection sign", "aero.py", "lift = f_n * sin_psi - f_t * cos_psi",
+           "lift = f_n * sin_psi + f_t * cos_psi", AERO),
+    Mutant("aero: thrust projection drops F_Tn", "aero.py", "thrust = f_n * cos_psi + f_t * sin_psi",
+           "thrust = f_n * cos_psi", AERO),
+    # wing pitch (Eqs 22, 29)
+    Mutant("wing: spring pulls towards -psi_0", "wing.py", "- k_rot * (psi - psi_0)) / model.J",
+           "- k_rot * (psi + psi_0)) / model.J", WING),
+    Mutant("wing: hinge damping dropped", "wing.py", "(model.z_cop * f_normal - model.b * psi_dot",
+           "(model.z_cop * f_normal - 0.0 * psi_dot", WING),
+    Mutant("wing: stroke rate sign", "wing.py", "-model.phi_0 * model.omega * jnp.sin(model.omega * t)",
+           "model.phi_0 * model.omega * jnp.sin(model.omega * t)", WING),
+    Mutant("wing: one step per cycle too many (off by one)", "wing.py", "steps = (phi_dot.shape[0] - 1) // 2",
+           "steps = phi_dot.shape[0] // 2", WING),
+    Mutant("wing: stroke frequency in Hz as rad/s", "wing.py", "omega=2 * math.pi * params.stroke.frequency_hz",
+           "omega=math.pi * params.stroke.frequency_hz", WING),
+    # planform (Eqs 23-25, 27)
+    Mutant("planform: Eq 23 with int c r", "planform.py", "translational=0.5 * m_12,",
+           "translational=0.5 * planform.moment(1, 1),", ("tests/test_planform.py",)),
+    Mutant("planform: z_CoP with int c^2 r", "planform.py", "z_cop=cop_chord_fraction * planform.moment(2, 2) / m_12",
+           "z_cop=cop_chord_fraction * planform.moment(2, 1) / m_12", ("tests/test_planform.py",)),
+    # rigid body (Eqs 32-33)
+    Mutant("body: omega x v dropped (x)", "body.py", "force[0] / model.mass - drag * vx - gx - (r_ * vz - s_ * vy)",
+           "force[0] / model.mass - drag * vx - gx", BODY),
+    Mutant("body: omega x v with the wrong sign (z)", "body.py", "- gz - (p * vy - r_ * vx)", "- gz + (p * vy - r_ * vx)",
+           BODY),
+    Mutant("body: gyroscopic term sign (roll)", "body.py", "(torque[0] - (jz - jy) * r_ * s_", "(torque[0] + (jz - jy) * r_ * s_",
+           BODY),
+    Mutant("body: gyroscopic term sign (pitch)", "body.py", "(torque[1] - (jx - jz) * s_ * p", "(torque[1] + (jx - jz) * s_ * p",
+           BODY),
+    Mutant("body: gravity's body z with swapped axes", "body.py", "model.g * (1 - 2 * (x * x + y * y))",
+           "model.g * (1 - 2 * (x * x + z * z))", BODY),
+    Mutant("body: quaternion kinematics sign", "body.py", "0.5 * (w * r_ - x * s_ + z * p)", "0.5 * (w * r_ + x * s_ + z * p)",
+           BODY),
+    Mutant("body: linear instead of quadratic drag", "body.py", "drag = model.b_v * jnp.sqrt(vx * vx + vy * vy + vz * vz) / model.mass",
+           "drag = model.b_v / model.mass", BODY),
+    Mutant("body: yaw sign in the ZXY angles", "body.py", "yaw = jnp.arctan2(-r[0, 1], r[1, 1])",
+           "yaw = jnp.arctan2(r[0, 1], r[1, 1])", BODY),
+    # vehicle geometry (Eqs 34-35, 37) and integrator
+    Mutant("vehicle: Eq 34 lateral sign", "vehicle.py", "fx, fy, fz = thrust * cos_phi, -side * thrust * sin_phi, lift",
+           "fx, fy, fz = thrust * cos_phi, side * thrust * sin_phi, lift", VEHICLE),
+    Mutant("vehicle: U swings backwards with phi", "vehicle.py", "u = model.U_0 + model.r_cop * sin_phi",
+           "u = model.U_0 - model.r_cop * sin_phi", VEHICLE),
+    Mutant("vehicle: H with 1 + cos psi", "vehicle.py", "h = model.H_0 + z * (1.0 - cos_psi)", "h = model.H_0 + z * (1.0 + cos_psi)",
+           VEHICLE),
+    Mutant("vehicle: pitch moment of the cross product reversed", "vehicle.py", "h * fx - u * fz,", "u * fz - h * fx,", VEHICLE),
+    Mutant("vehicle: stroke bias subtracted (Eq 37)", "vehicle.py", "phi = w.phi_0 * jnp.cos(w.omega * t) + act.beta",
+           "phi = w.phi_0 * jnp.cos(w.omega * t) - act.beta", VEHICLE),
+    Mutant("vehicle: CoP span from the CoM, not the root", "vehicle.py", "b.R_0 - b.W_body / 2, c.beta_crossover",
+           "b.R_0, c.beta_crossover", VEHICLE),
+    Mutant("vehicle: body midpoint wrench one wing step early", "vehicle.py", "if i in (0, substeps // 2):",
+           "if i in (0, substeps // 2 - 1):", VEHICLE),
+    Mutant("vehicle: actuator lag twice as fast", "vehicle.py", "return target + (x - target) * jnp.exp(-rate * sigma)",
+           "return target + (x - target) * jnp.exp(-2 * rate * sigma)", VEHICLE),
+    # joint (Eqs 3, 14)
+    Mutant("joint: k_rot without the factor 2", "joint.py", "return 2 * R**2 * (joint.A * x_c + joint.B), x_d / R",
+           "return R**2 * (joint.A * x_c + joint.B), x_d / R", ("tests/test_joint.py",)),
+    Mutant("joint: springs swapped", "joint.py", "return x_c - R * d_psi, x_c + R * d_psi", "return x_c + R * d_psi, x_c - R * d_psi",
+           ("tests/test_joint.py",)),
+    # presets and controller limits
+    Mutant("preset: b_psi 5.8e-6", "presets/mahjoubi2012.toml", "b_psi = 5.7e-6", "b_psi = 5.8e-6", WING),
+    Mutant("preset: CoP ahead by default (U_0 sign)", "params.py", "default=-5.8e-3)", "default=5.8e-3)", VEHICLE),
+    Mutant("controller: set-point limit 20 deg", "params.py", '"set-point limit (Section 6.3)", default=15.0',
+           '"set-point limit (Section 6.3)", default=20.0', CONTROL),
+    # the pure controller functions (Sections 6.1-6.3, Eq 38)
+    Mutant("controller: pitch PI sign", "controller.py", "beta = jnp.clip(-(model.pitch_Kp * error", "beta = jnp.clip((model.pitch_Kp * error",
+           CONTROL),
+    Mutant("controller: no reversed reference speed", "controller.py", "jnp.clip(error / model.slow_radius, -1.0, 1.0)",
+           "jnp.clip(error / model.slow_radius, 0.0, 1.0)", CONTROL),
+    Mutant("controller: hold released at the hold error", "controller.py", "jnp.abs(error) <= model.release_error",
+           "jnp.abs(error) <= model.hold_error", CONTROL),
+    Mutant("controller: Eq 38 on the upper wing", "controller.py", "left_down = roll < 0", "left_down = roll > 0", CONTROL),
+    Mutant("controller: Eq 38 without |roll|", "controller.py", "1.0 - model.eta * jnp.abs(roll)", "1.0 - model.eta * roll",
+           CONTROL),
+    Mutant("controller: derivative term sign", "controller.py", "Kp * error - Kd * speed", "Kp * error + Kd * speed", CONTROL),
+]
+
+
+def check_patterns(mutants) -> list[str]:
+    """Every original text must occur exactly once in its file: otherwise the list is stale."""
+    stale = []
+    for m in mutants:
+        path = ROOT / PACKAGE / m.file
+        count = path.read_text().count(m.original) if path.is_file() else -1
+        if count != 1:
+            where = "file not found" if count < 0 else f"found {count} times"
+            stale.append(f"{m.name}: {m.file}: {m.original!r} {where}")
+    return stale
+
+
+def run_tests(tree: Path, tests, env) -> tuple[int, str]:
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
+    try:
+        out = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True, timeout=TIMEOUT_S)
+    except subprocess.TimeoutExpired:
+        return -1, "timed out"
+    lines = [ln for ln in out.stdout.splitlines() if ln.strip()]
+    return out.returncode, lines[-1] if lines else out.stderr.strip()[-200:]
+
+
+def main(argv: list[str]) -> int:
+    chosen = [m for m in MUTANTS if not argv or any(a in m.name for a in argv)]
+    stale = check_patterns(chosen)
+    if stale:
+        print("mutants: stale patterns (the files changed; update tools/mutants.py):", file=sys.stderr)
+        for line in stale:
+            print("  " + line, file=sys.stderr)
+        return 2
+    with tempfile.TemporaryDirectory(prefix="wingbeat-mutants-") as tmp:
+        tree = Path(tmp)
+        shutil.copytree(ROOT / "src", tree / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
+        shutil.copytree(ROOT / "tests", tree / "tests", ignore=shutil.ignore_patterns("__pycache__"))
+        shutil.copy(ROOT / "pyproject.toml", tree / "pyproject.toml")
+        env = {**os.environ, "PYTHONPATH": str(tree / "src"), "PYTHONDONTWRITEBYTECODE": "1"}
+        probe = subprocess.run([sys.executable, "-c", "import wingbeat; print(wingbeat.__file__)"], env=env, cwd=tree,
+                               capture_output=True, text=True)
+        if not probe.stdout.strip().startswith(str(tree)):
+            print(f"mutants: the copy is not the package imported ({probe.stdout.strip() or probe.stderr.strip()})",
+                  file=sys.stderr)
+            return 2
+        suites = sorted({t for m in chosen for t in m.tests})
+        code, last = run_tests(tree, suites, env)
+        print(f"unmutated: {last}", flush=True)
+        if code != 0:
+            print("mutants: the tests fail without a mutation; fix them first", file=sys.stderr)
+            return 2
+        missed = 0
+        for i, m in enumerate(chosen, 1):
+            path = tree / PACKAGE / m.file
+            original = path.read_text()
+            path.write_text(original.replace(m.original, m.mutated))
+            start = time.perf_counter()
+            try:
+                code, last = run_tests(tree, m.tests, env)
+            finally:
+                path.write_text(original)
+            if code in (4, 5):  # pytest usage error or no tests collected: the list is wrong, not the code
+                print(f"mutants: {m.name}: pytest could not run {m.tests} ({last})", file=sys.stderr)
+                return 2
+            verdict = {0: "MISSED", -1: "caught (tests timed out)"}.get(code, "caught")
+            missed += code == 0
+            print(f"[{i:2d}/{len(chosen)}] {verdict:8s} {time.perf_counter() - start:5.0f} s  {m.name}  ({last})", flush=True)
+    print(f"{len(chosen) - missed} of {len(chosen)} mutations caught" + (f", {missed} MISSED" if missed else ""))
+    return 1 if missed else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))
