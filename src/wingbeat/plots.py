@@ -176,13 +176,16 @@ def study_figure(ds: xr.Dataset, summary: dict, kind: str, path: Path) -> Path:
         im = ax.imshow(grid, origin="lower", vmin=0, vmax=1, cmap="viridis", aspect="auto")
         ax.set_xticks(range(len(pos)), [f"{p:g}" for p in pos])
         ax.set_yticks(range(len(ang)), [f"{a:g}" for a in ang])
-        for i in range(len(ang)):
-            for j in range(len(pos)):
-                ax.text(j, i, f"{grid[i, j]:.0%}", ha="center", va="center", color="w" if grid[i, j] < 0.6 else "k")
+        for p in summary["pairs"]:
+            i, j = ang.index(p["noise_ang_deg"]), pos.index(p["noise_pos_mm"])
+            lo, hi = p["success_ci95"]
+            ax.text(j, i, f"{p['success_rate']:.0%}\n[{lo:.0%}, {hi:.0%}]", ha="center", va="center", fontsize=8,
+                    color="w" if p["success_rate"] < 0.6 else "k")
         ax.set_xlabel("position noise [mm]")
         ax.set_ylabel("angle noise [deg]")
         fig.colorbar(im, label="success rate")
-        ax.set_title(f"{summary['scenario']}: arrived within 5 cm, no crash ({summary['runs']} runs per cell)")
+        ax.set_title(f"{summary['scenario']}: arrived within 5 cm, no crash\n"
+                     f"({summary['runs']} runs per cell; brackets: 95 % Wilson interval)", fontsize=10)
     else:
         force = np.linalg.norm(ds.impulse_force_N.values, axis=1)
         ok = ds.success.values.astype(bool)
@@ -190,7 +193,11 @@ def study_figure(ds: xr.Dataset, summary: dict, kind: str, path: Path) -> Path:
         bins = summary.get("by_force", [])
         if bins:
             mid = [0.5 * sum(x["force_N"]) for x in bins]
-            a.plot(mid, [x["success_rate"] for x in bins], "o-")
+            rate = np.array([x["success_rate"] for x in bins])
+            ci = np.array([x["success_ci95"] for x in bins])
+            a.errorbar(mid, rate, yerr=[rate - ci[:, 0], ci[:, 1] - rate], fmt="o-", capsize=3,
+                       label="recovery rate, 95 % Wilson interval")
+            a.legend(fontsize=8, loc="best")
         a.set_ylabel("recovery rate")
         a.set_ylim(-0.05, 1.05)
         b.plot(force[ok], ds.arrival_time_s.values[ok], ".", label="recovered")

@@ -152,8 +152,10 @@ def _s(value, unit="s", digits=2):
     return "never" if value is None else f"{value:.{digits}f} {unit}"
 
 
-def flight_section(out: Path, log=print) -> str:
-    """Run the Section 7 experiments into ``out/flight/*`` and return the report's table."""
+def flight_section(out: Path, noise: dict, log=print) -> str:
+    """Run the Section 7 experiments into ``out/flight/*`` and return the report's table.
+
+    ``noise``: the noise study's statistics at the paper's 2 mm / 1 deg (the 7.4 row)."""
     from .flight import setup as flight_setup
     from .scenarios import make_scenario, run_and_write
 
@@ -167,8 +169,7 @@ def flight_section(out: Path, log=print) -> str:
     other = load_params(OTHER_READING)
     runs["target-seek-cop-ahead"] = run_and_write(other, flight_setup(other), make_scenario(name="target-seek"),
                                                   out / "flight" / "target-seek-cop-ahead")
-    h, p, ts, tn, pt = (runs[k] for k in ("hover-takeoff", "pitch-tracking", "target-seek", "target-seek-noise",
-                                           "perturbation"))
+    h, p, ts, pt = (runs[k] for k in ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation"))
     ts12, ahead = runs["target-seek-12s"], runs["target-seek-cop-ahead"]
     k_unit, side, filt = "chosen (k_unit)", "chosen (side of U)", "chosen (side of U, roll filter)"
     rows = [
@@ -190,8 +191,8 @@ def flight_section(out: Path, log=print) -> str:
         (f"7.3 with the CoP ahead of the CoM (`{OTHER_READING}`): reoriented / reached / error at 6 s", "2.4 s / 4 s",
          f"{_s(ahead['reorient_time_s'])} / {_s(ahead['arrival_time_s'])} / {ahead['final_error_m']:.3f} m",
          "contrast (the other side of U)"),
-        ("7.4 noise 2 mm / 1 deg (seed 0): reached / final error", "reached, little degradation",
-         f"{_s(tn['arrival_time_s'])} / {tn['final_error_m']:.3f} m", "chosen (roll filter); one seed, see the rates below"),
+        ("7.4 noise 2 mm / 1 deg: reached by 6 s [95 % interval] / median / 95th-percentile arrival",
+         "reached, little degradation", f"{rate_text(noise)} of {noise['flights']} seeds / {arrival_text(noise)}", "chosen (roll filter)"),
         ("7.5 perturbation: back within 5 cm of the origin", "hovering by 4 s", _s(pt["arrival_time_s"]), side),
         ("7.5 perturbation: final error at 6 s", "recovered", _s(pt["final_error_m"], "m", 3), side),
     ]
@@ -206,37 +207,50 @@ def flight_section(out: Path, log=print) -> str:
     return "\n".join(lines)
 
 
-NOISE_STUDY = dict(kind="noise", scenario="target-seek", runs=20, seed=2012, duration_s=6.0,
+NOISE_STUDY = dict(kind="noise", scenario="target-seek", runs=100, seed=2012, duration_s=6.0,
                    noise_pos_mm=(0.0, 1.0, 2.0, 4.0), noise_ang_deg=(0.0, 0.5, 1.0, 2.0), chunk_size=64)
+PAPER_NOISE = (2.0, 1.0)  # Section 7.4: 2 mm and 1 deg
 
 
-def noise_section(out: Path, log=print) -> str:
-    """The Section 7.4 claim at scale: a 4 x 4 grid of noise levels, 20 seeded flights each."""
+def rate_text(stats: dict) -> str:
+    """A success rate with its 95 % Wilson interval, e.g. '63% [53%, 72%]'."""
+    lo, hi = stats["success_ci95"]
+    return f"{stats['success_rate']:.0%} [{lo:.0%}, {hi:.0%}]"
+
+
+def arrival_text(stats: dict) -> str:
+    return f"{_s(stats['median_arrival_s'])} / {_s(stats['p95_arrival_s'])}"
+
+
+def noise_section(out: Path, log=print) -> tuple[str, dict]:
+    """The Section 7.4 claim at scale: a 4 x 4 grid of noise levels, 100 seeded flights each.
+
+    Returns the report's text and the statistics of the paper's noise pair."""
     from .study import make_config, run_study
 
     config = make_config(**NOISE_STUDY)
     log(f"Section 7.4 at scale: {config.flights} noisy target-seek flights")
     summary = run_study(out / "noise-study", config, progress=False, log=log)
-    pairs = summary["pairs"]
     pos, ang = config.noise_pos_mm, config.noise_ang_deg
-    rate = {(p["noise_pos_mm"], p["noise_ang_deg"]): p["success_rate"] for p in pairs}
+    stats = {(p["noise_pos_mm"], p["noise_ang_deg"]): p for p in summary["pairs"]}
     lines = ["| position noise [mm] \\ angle noise [deg] | " + " | ".join(f"{a:g}" for a in ang) + " |",
              "|---|" + "---|" * len(ang)]
     for p in pos:
-        lines.append(f"| {p:g} | " + " | ".join(f"{rate[(p, a)]:.0%}" for a in ang) + " |")
-    ok = [(p, a) for (p, a), r in rate.items() if r >= 0.95]
+        lines.append(f"| {p:g} | " + " | ".join(rate_text(stats[(p, a)]) for a in ang) + " |")
+    ok = [(p, a) for (p, a), st in stats.items() if st["success_ci95"][0] >= 0.9]
     best_pos = max((p for p, a in ok if a == 0.0), default=None)
     best_ang = max((a for p, a in ok if p == 0.0), default=None)
-    at_paper = rate.get((2.0, 1.0))
-    medians = {(p["noise_pos_mm"], p["noise_ang_deg"]): p["median_arrival_s"] for p in pairs}
-    answer = (f"Reached (within 5 cm, by t = {config.duration_s:g} s, no crash) at least 95 % of the time: "
+    at_paper = stats[PAPER_NOISE]
+    answer = (f"Reached (within 5 cm, by t = {config.duration_s:g} s, no crash) with the 95 % interval above 90 %: "
               f"{', '.join(f'{p:g} mm / {a:g} deg' for p, a in sorted(ok)) or 'no noise pair'}.  "
               f"Position noise alone: up to {'none' if best_pos is None else f'{best_pos:g} mm'}; angle noise alone: "
               f"up to {'none' if best_ang is None else f'{best_ang:g} deg'}.  At the paper's 2 mm / 1 deg: "
-              f"{at_paper:.0%} (median arrival {medians[(2.0, 1.0)] or float('nan'):.1f} s); the paper says it "
-              "\"can handle\" that much.")
-    return "\n".join(lines) + "\n\n" + answer + (f"\n\n{config.runs} flights per cell, {config.duration_s:g} s each "
-                                                 f"(the paper's), seed {config.seed}; files in `noise-study/`.")
+              f"{rate_text(at_paper)} of {at_paper['flights']} flights, median / 95th-percentile arrival of those that arrive "
+              f"{arrival_text(at_paper)}; the paper says it \"can handle\" that much.")
+    text = "\n".join(lines) + "\n\n" + answer + (
+        f"\n\nSuccess rate [95 % Wilson interval], {config.runs} flights per cell, {config.duration_s:g} s each "
+        f"(the paper's), seed {config.seed}; files in `noise-study/` (per-cell times in summary.json).")
+    return text, at_paper
 
 
 def run(out: Path, log=print) -> Path:
@@ -261,8 +275,8 @@ def run(out: Path, log=print) -> Path:
     profile = calibration_profile(load_params("mahjoubi2012-printed"))
     log("Leave-one-out: b_psi fitted on three Section 4 conditions, the fourth predicted")
     loo = leave_one_out(params)
-    flights = flight_section(out, log)
-    noise = noise_section(out, log)
+    noise, at_paper = noise_section(out, log)
+    flights = flight_section(out, at_paper, log)
     text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile, loo=loo,
                          flights=flights, noise=noise, seconds=time.perf_counter() - t0)
     write_text(text, out / "report.md")
@@ -318,7 +332,7 @@ What each reading of Table 2 does to the turns: docs/reproduction.md, section 8.
 - `fig06_stroke.png`, `fig07_stiffness.png`, `fig08_setpoint.png`: one periodic stroke cycle (Figs 6-8).
 - `fig09_forcemap.png`, `fig10_sections.png`: mean lift and thrust over (psi_0, k_rot) (Figs 9-10).
 - `forcemap.nc`: the 101 x 61 map (netCDF, dims k_rot [N m/rad] and psi0 [deg]).
-- `flight/<experiment>/`: `trajectory.nc`, `figure.png` (the eight panels of Figs 13-17) and `summary.json`.
+- `flight/<experiment>/` (`target-seek-noise`: one noisy flight, seed 0, for its figure): `trajectory.nc`, `figure.png` (the eight panels of Figs 13-17) and `summary.json`.
 - `noise-study/`: `results.nc` (one record per flight), `summary.json`, `success.png`, and the chunks.
 
 Generated in {seconds:.0f} s.

@@ -283,10 +283,14 @@ def finish(folder: Path, config: StudyConfig) -> dict:
 
 
 def _stats(sub: xr.Dataset) -> dict:
+    """Success rate with its 95 % Wilson interval, and the median and 95th-percentile arrival times."""
+    from scipy.stats import binomtest
+
     ok = sub.success.values.astype(bool)
     times = sub.arrival_time_s.values[ok]
-    return {"flights": int(sub.sizes["flight"]), "success_rate": float(ok.mean()),
-            "crashed": int(sub.crashed.values.sum()),
+    ci = binomtest(int(ok.sum()), len(ok)).proportion_ci(confidence_level=0.95, method="wilson")
+    return {"flights": int(sub.sizes["flight"]), "successes": int(ok.sum()), "success_rate": float(ok.mean()),
+            "success_ci95": [float(ci.low), float(ci.high)], "crashed": int(sub.crashed.values.sum()),
             "median_arrival_s": float(np.median(times)) if len(times) else None,
             "p95_arrival_s": float(np.percentile(times, 95)) if len(times) else None}
 
