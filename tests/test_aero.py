@@ -51,4 +51,9 @@ def test_tangential_force_near_the_c_t_cutoff_of_the_preset(params):
     for alpha, c_t in ((42.0, 0.4 * math.cos(math.radians(84)) ** 2), (46.0, 0.0)):
         psi = math.radians(90 - alpha)  # sin(alpha) = |cos psi|
         f = wing_forces(model, psi, 0.0, 150.0)
-        assert math.isclose(float(f.tangential), -model.K_trs * c_t * 150.0**2, rel_tol=1e-12, abs_tol=0.0)
+        f_t = -model.K_trs * c_t * 150.0**2
+        f_n = -model.K_trs * 3.4 * math.sin(math.radians(alpha)) * 150.0**2
+        assert math.isclose(float(f.tangential), f_t, rel_tol=1e-12, abs_tol=0.0)
+        # Eqs 30-31: both components projected on lift (z) and thrust (s)
+        assert math.isclose(float(f.lift), f_n * math.sin(psi) - f_t * math.cos(psi), rel_tol=1e-12)
+        assert math.isclose(float(f.thrust), f_n * math.cos(psi) + f_t * math.sin(psi), rel_tol=1e-12)

@@ -106,9 +106,13 @@ SECTION4_PINS = {"lift0": 0.7365396382608285, "lift_m15": 0.6483871706436369, "l
                  "lift_loss15": 0.1196846223538508, "lift_nominal": 0.5202003205659557, "lift_kmax": 0.2055373465321592}
 
 
-def test_pin_section_4_numbers(section4):
+def test_pin_section_4_numbers(section4, params):
     for key, value in SECTION4_PINS.items():
         assert section4[key] == pytest.approx(value, rel=1e-6), key
+    at40 = point_forces(params, 1.4e-3, 40.0)  # the wing pitches beyond 45 deg: C_T acts
+    assert at40["mean_lift_per_weight"] == pytest.approx(0.19221577040612092, rel=1e-6)
+    assert at40["mean_thrust_per_weight"] == pytest.approx(-0.5607522032840582, rel=1e-6)
+    assert max(at40["psi_max_deg"], -at40["psi_min_deg"]) > 45
 
 
 def test_printed_inertia_leaves_the_wing_almost_still():
