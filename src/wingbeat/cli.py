@@ -262,6 +262,28 @@ def study_perturbation(
 
 
 @app.command()
+def sensitivity(
+    out: Annotated[Path, typer.Option("--out", help="folder (resumed if it holds this run)")],
+    seeds: Annotated[int, typer.Option("--seeds", help="seeded 2 mm / 1 deg flights per variant (the 7.4 rate)")] = 100,
+    seed: SeedOpt = 0,
+    change: Annotated[float, typer.Option("--change", help="relative change of each value, down and up")] = 0.25,
+    preset: PresetOpt = "mahjoubi2012", workers: WorkersOpt = None, scheduler: SchedulerOpt = None,
+    force: ForceOpt = False,
+) -> None:
+    """Section 7 outcomes with each unprinted or chosen value scaled down and up: table.md and tornado.png."""
+    from .sensitivity import make_config, run_sensitivity
+
+    if workers is not None and workers < 1:
+        raise InputError(f"--workers: need at least 1 worker (got {workers})")
+    config = make_config({"seeds": "--seeds", "seed": "--seed", "change": "--change", "preset": "--preset"},
+                         seeds=seeds, seed=seed, change=change, preset=preset)
+    table = run_sensitivity(out, config, workers=workers, scheduler=scheduler, force=force,
+                            log=lambda m: typer.echo(m, err=True))
+    typer.echo(table)
+    typer.echo(f"wrote {out}/results.nc, table.md, tornado.png")
+
+
+@app.command()
 def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")] = Path("results")) -> None:
     """The paper reproduction: figures, force map and report.md under OUT."""
     from .reproduce import run

@@ -208,3 +208,31 @@ def study_figure(ds: xr.Dataset, summary: dict, kind: str, path: Path) -> Path:
             ax_.grid(alpha=0.3)
     fig.tight_layout()
     return _save(fig, path)
+
+
+def tornado_figure(ds: xr.Dataset, outcomes, config, path: Path) -> Path:
+    """tornado.png: for each Section 7 outcome, its change when each value is scaled down (blue) or up (orange).
+
+    Values are sorted by the larger of the two changes; a time never reached is drawn at the flight's end."""
+    fig, axes = plt.subplots(2, 3, figsize=(13, 7.5))
+    labels = [str(x) for x in ds.label.values[1::2]]
+    for ax, (name, title, unit) in zip(axes.ravel(), outcomes):
+        values = ds[name].values.astype(float)
+        if unit == "s":
+            values = np.where(np.isnan(values), config.duration_s, values)
+        base, lo, hi = values[0], values[1::2] - values[0], values[2::2] - values[0]
+        order = np.argsort(np.maximum(np.abs(lo), np.abs(hi)))
+        y = np.arange(len(order))
+        ax.barh(y, lo[order], color="C0", label=f"x {1 - config.change:g}")
+        ax.barh(y, hi[order], color="C1", alpha=0.7, label=f"x {1 + config.change:g}")
+        ax.axvline(0.0, color="k", lw=0.8)
+        ax.set_yticks(y, [labels[i] for i in order], fontsize=8)
+        shown = f"{base:.0%}" if unit == "1" else f"{base:.3g} {unit}"
+        ax.set_title(f"{title} (preset: {shown})", fontsize=10)
+        ax.set_xlabel(f"change [{'share' if unit == '1' else unit}]")
+        ax.grid(alpha=0.3, axis="x")
+    axes[0, 0].legend(fontsize=8, loc="lower right")
+    fig.suptitle(f"Sensitivity of Section 7 to unprinted and chosen values ({config.seeds} seeds for 7.4; "
+                 f"a time never reached is drawn at {config.duration_s:g} s)", fontsize=11)
+    fig.tight_layout()
+    return _save(fig, path)

@@ -253,6 +253,16 @@ def noise_section(out: Path, log=print) -> tuple[str, dict]:
     return text, at_paper
 
 
+SENSITIVITY_SEEDS = 8  # reduced here to keep `make reproduce` short; the full run: `wingbeat sensitivity` (100 seeds)
+
+
+def sensitivity_section(out: Path, log=print) -> str:
+    from .sensitivity import make_config, run_sensitivity
+
+    log(f"Sensitivity: each unprinted or chosen value -25 % and +25 % ({SENSITIVITY_SEEDS} seeds for 7.4)")
+    return run_sensitivity(out / "sensitivity", make_config(seeds=SENSITIVITY_SEEDS), log=log)
+
+
 def run(out: Path, log=print) -> Path:
     """Write figures, the force map and report.md under ``out``; return the report's path."""
     out = Path(out)
@@ -277,8 +287,9 @@ def run(out: Path, log=print) -> Path:
     loo = leave_one_out(params)
     noise, at_paper = noise_section(out, log)
     flights = flight_section(out, at_paper, log)
+    sensitivity = sensitivity_section(out, log)
     text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile, loo=loo,
-                         flights=flights, noise=noise, seconds=time.perf_counter() - t0)
+                         flights=flights, noise=noise, sensitivity=sensitivity, seconds=time.perf_counter() - t0)
     write_text(text, out / "report.md")
     log(f"wrote {out / 'report.md'}")
     return out / "report.md"
@@ -327,6 +338,14 @@ What each reading of Table 2 does to the turns: docs/reproduction.md, section 8.
 
 {noise}
 
+## Sensitivity: how much Section 7 hangs on the unprinted and chosen values
+
+{sensitivity}
+
+Chart: `sensitivity/tornado.png`.  The 7.4 rates here use few seeds (wide intervals); the full version,
+100 seeds per variant: `wingbeat sensitivity --out results/sensitivity-full --workers 2`.  Which conclusions
+are robust: docs/reproduction.md, section 9.
+
 ## Files
 
 - `fig06_stroke.png`, `fig07_stiffness.png`, `fig08_setpoint.png`: one periodic stroke cycle (Figs 6-8).
@@ -334,6 +353,7 @@ What each reading of Table 2 does to the turns: docs/reproduction.md, section 8.
 - `forcemap.nc`: the 101 x 61 map (netCDF, dims k_rot [N m/rad] and psi0 [deg]).
 - `flight/<experiment>/` (`target-seek-noise`: one noisy flight, seed 0, for its figure): `trajectory.nc`, `figure.png` (the eight panels of Figs 13-17) and `summary.json`.
 - `noise-study/`: `results.nc` (one record per flight), `summary.json`, `success.png`, and the chunks.
+- `sensitivity/`: `results.nc` (one record per variant), `table.md`, `tornado.png`, and the chunks.
 
 Generated in {seconds:.0f} s.
 """
