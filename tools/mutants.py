@@ -60,8 +60,8 @@ MUTANTS = [
            "(model.z_cop * f_normal - 0.0 * psi_dot", WING),
     Mutant("wing: stroke rate sign", "wing.py", "-model.phi_0 * model.omega * jnp.sin(model.omega * t)",
            "model.phi_0 * model.omega * jnp.sin(model.omega * t)", WING),
-    Mutant("wing: one step per cycle too many (off by one)", "wing.py", "steps = (phi_dot.shape[0] - 1) // 2",
-           "steps = phi_dot.shape[0] // 2", WING),
+    Mutant("wing: step for one step per cycle more (off by one)", "wing.py", "h = 2 * jnp.pi / model.omega / steps",
+           "h = 2 * jnp.pi / model.omega / (steps + 1)", WING),
     Mutant("wing: stroke frequency in Hz as rad/s", "wing.py", "omega=2 * math.pi * params.stroke.frequency_hz",
            "omega=math.pi * params.stroke.frequency_hz", WING),
     # planform (Eqs 23-25, 27)
@@ -112,6 +112,9 @@ MUTANTS = [
     Mutant("preset: CoP ahead by default (U_0 sign)", "params.py", "default=-5.8e-3)", "default=5.8e-3)", VEHICLE),
     Mutant("controller: set-point limit 20 deg", "params.py", '"set-point limit (Section 6.3)", default=15.0',
            '"set-point limit (Section 6.3)", default=20.0', CONTROL),
+    Mutant("controller: one control sample per stroke too many (off by one)", "controller.py",
+           "return max(1, round(params.controller.rate_hz / params.stroke.frequency_hz))",
+           "return max(1, round(params.controller.rate_hz / params.stroke.frequency_hz) + 1)", VEHICLE),
     # the pure controller functions (Sections 6.1-6.3, Eq 38)
     Mutant("controller: pitch PI sign", "controller.py", "beta = jnp.clip(-(model.pitch_Kp * error", "beta = jnp.clip((model.pitch_Kp * error",
            CONTROL),
