@@ -222,7 +222,8 @@ def _run_study(out: Path, workers, scheduler, force, **fields) -> None:
         label = (f"noise {row['noise_pos_mm']:g} mm / {row['noise_ang_deg']:g} deg" if "noise_pos_mm" in row
                  else "all impulses")
         med = row["median_arrival_s"]
-        typer.echo(f"  {label}: success {row['success_rate']:.0%} of {row['flights']}, median arrival "
+        lo, hi = row["success_ci95"]
+        typer.echo(f"  {label}: success {row['success_rate']:.0%} [95 % {lo:.0%}-{hi:.0%}] of {row['flights']}, median arrival "
                    f"{'-' if med is None else f'{med:.2f} s'}")
 
 
