@@ -113,7 +113,7 @@ def scipy_flight_seconds(setup, simulated=0.2):
     from wingbeat import flight as F
     from wingbeat.vehicle import derivative, flatten
 
-    vehicle, _ = F.initial_states(setup, (0.0, 0.0, 0.0))
+    vehicle = F.initial_vehicle(setup, (0.0, 0.0, 0.0))
     cmd = F.hover_command(setup)
     y0, tree = jax.tree_util.tree_flatten(flatten(vehicle))
     zero = (0.0, 0.0, 0.0)
@@ -137,7 +137,7 @@ def integrator_seconds(setup, strokes=150):
     from wingbeat.vehicle import flatten, multirate_step, rk4_step
     from wingbeat.wing import stable_steps
 
-    vehicle, _ = F.initial_states(setup, (0.0, 0.0, 0.0))
+    vehicle = F.initial_vehicle(setup, (0.0, 0.0, 0.0))
     cmd, vm, period = F.hover_command(setup), setup.vehicle, setup.samples * setup.controller.dt
     h_body = setup.controller.dt / setup.steps_per_tick
     coupled_steps = stable_steps(vm.wing, setup.controller.k_max, 16)

@@ -8,10 +8,12 @@ import pytest
 import xarray as xr
 
 from wingbeat import flight as F
+from wingbeat import plant as P
 from wingbeat import scenarios as S
+from wingbeat.body import BodyState
 from wingbeat.cli import main
-from wingbeat.controller import initial_state
 from wingbeat.params import load_params, with_overrides
+from wingbeat.vehicle import Command, VehicleState
 
 
 @pytest.fixture(scope="module")
@@ -48,7 +50,7 @@ def section7(setup):
            S.make_scenario(name="target-seek", noise_pos_mm=2.0, noise_ang_deg=1.0, seed=0),
            S.make_scenario(name="perturbation")]
     batch = S.fly_batch(setup, scs, split=False)
-    recs = [F.Record(*(np.asarray(a)[i] for a in batch)) for i in range(len(scs))]
+    recs = [batch.at(i) for i in range(len(scs))]
     return [(rec, S.summarize(setup, sc, rec, 0.0)) for sc, rec in zip(scs, recs)]
 
 
@@ -110,14 +112,15 @@ def test_batched_flights_equal_single_flights(setup):
 def test_impulse_changes_momentum_by_force_times_duration():
     p = with_overrides(load_params(), stroke={"phi_0_deg": 0.0}, body={"b_v": 0.0})
     s = F.setup(p, trimmed=False)
-    vehicle = F.VehicleState(F.BodyState(jnp.zeros(3), jnp.zeros(3), jnp.array([1.0, 0, 0, 0]), jnp.zeros(3)),
-                             jnp.zeros(2), jnp.zeros(2), jnp.full(2, 3.7e-3), jnp.zeros(2), jnp.zeros(()))
-    control = initial_state(s.controller, jnp.zeros(3), 0.0, 3.7e-3, 0.0, s.window)
+    vehicle = VehicleState(BodyState(jnp.zeros(3), jnp.zeros(3), jnp.array([1.0, 0, 0, 0]), jnp.zeros(3)),
+                           jnp.zeros(2), jnp.zeros(2), jnp.full(2, 3.7e-3), jnp.zeros(2), jnp.zeros(()))
+    controller = S.paper_controller(s)
+    trim = Command(jnp.full(2, 3.7e-3), jnp.zeros(2), jnp.zeros(()))
     n = 30
-    inputs = F.Inputs(jnp.zeros((n, 3)), jnp.zeros(n), jnp.zeros((n, 6)))
+    inputs = P.Inputs(jnp.zeros((n, 3)), jnp.zeros(n), jnp.zeros((n, 6)))
     force = jnp.array([0.2, -0.1, 0.0])
-    impulse = F.Impulse(jnp.asarray(0.0533), jnp.asarray(7e-3), force, jnp.zeros(3))  # not on a step
-    rec = F.simulate(s, vehicle, control, inputs, impulse)
+    impulse = P.Impulse(jnp.asarray(0.0533), jnp.asarray(7e-3), force, jnp.zeros(3))  # not on a step
+    rec = P.rollout(F.plant(s), controller, P.flight_state(controller, vehicle, trim, jnp.zeros(3)), inputs, impulse)
     v = np.asarray(rec.velocity[-1])
     np.testing.assert_allclose(v[:2], np.asarray(force[:2]) * 7e-3 / p.body.m_body, rtol=1e-9)
 

@@ -108,7 +108,7 @@ def test_hover_trim_is_near_nominal_and_holds_altitude_open_loop(trimmed):
     s = trimmed
     assert s.trim.k_rot == pytest.approx(3.7e-3, rel=0.15)  # the paper's nominal stiffness hovers
     assert 0 < math.degrees(s.trim.beta) < 15  # the CoP is behind the CoM: the stroke is biased forwards
-    vehicle, _ = F.initial_states(s, (0.0, 0.0, 0.0))
+    vehicle = F.initial_vehicle(s, (0.0, 0.0, 0.0))
     end, samples = F.open_loop(s, vehicle, F.hover_command(s), 10)  # 10 strokes, no controller
     n = s.samples * s.steps_per_tick
     means = np.asarray(samples.position).reshape(10, n, 3).mean(axis=1)
@@ -118,7 +118,7 @@ def test_hover_trim_is_near_nominal_and_holds_altitude_open_loop(trimmed):
 
 def test_off_trim_stiffness_climbs_or_sinks(trimmed):
     s = trimmed
-    vehicle, _ = F.initial_states(s, (0.0, 0.0, 0.0))
+    vehicle = F.initial_vehicle(s, (0.0, 0.0, 0.0))
     heights = []
     for k in (s.trim.k_rot * 0.9, s.trim.k_rot * 1.1):
         cmd = F.hover_command(s)._replace(k_rot=jnp.full(2, k))
@@ -133,7 +133,7 @@ def test_multirate_step_agrees_with_classical_rk4_of_the_whole_vehicle(trimmed):
     from wingbeat.vehicle import flatten, rk4_step, unflatten
 
     s = trimmed
-    vehicle, _ = F.initial_states(s, (0.0, 0.0, 0.0))
+    vehicle = F.initial_vehicle(s, (0.0, 0.0, 0.0))
     cmd = F.hover_command(s)._replace(k_rot=jnp.full(2, 3.9e-3), psi_0=jnp.array([0.1, -0.05]),
                                       beta=jnp.asarray(0.15))  # off trim: it climbs, surges, yaws and pitches
     end, _ = F.open_loop(s, vehicle, cmd, 10)  # 10 strokes, the flights' integrator

@@ -1,8 +1,45 @@
-"""wingbeat: flapping-wing MAV simulation with tunable-impedance wing joints (Mahjoubi & Byl 2012)."""
+"""wingbeat: flapping-wing MAV simulation with tunable-impedance wing joints (Mahjoubi & Byl 2012).
 
-import jax
+The public API (docs/api.md) is imported lazily, so that ``import wingbeat`` and the command line
+start without loading JAX; the physics is written for 64-bit floats, which JAX is told before it
+is first imported.
+"""
 
-# The physics is written for 64-bit floats (force maps and shooting residuals need them).
-jax.config.update("jax_enable_x64", True)
+import os
+import sys
 
 __version__ = "0.1.0"
+
+if "jax" in sys.modules:  # imported before us: switch it now
+    sys.modules["jax"].config.update("jax_enable_x64", True)
+else:
+    os.environ["JAX_ENABLE_X64"] = "1"
+
+_EXPORTS = {
+    "load_params": "params", "preset_names": "params", "Params": "params",
+    "InputError": "errors", "DivergenceError": "errors",
+    "cycle_average": "api", "fly": "api", "Flight": "api", "scenario": "api", "hover": "api", "inputs": "api",
+    "get_controller": "api", "flight_setup": "api",
+    "rollout": "plant", "flight_state": "plant", "tick": "plant", "Plant": "plant", "Limits": "plant",
+    "Inputs": "plant", "Impulse": "plant", "NO_IMPULSE": "plant", "Record": "plant", "FlightState": "plant",
+    "clip_command": "plant",
+    "Measurement": "controller", "Reference": "controller", "Mahjoubi2012": "controller",
+    "make_controller": "controller",
+    "Command": "vehicle", "VehicleState": "vehicle",
+}
+
+__all__ = sorted(_EXPORTS) + ["__version__"]
+
+
+def __getattr__(name):
+    if name in _EXPORTS:
+        import importlib
+
+        value = getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+        globals()[name] = value
+        return value
+    raise AttributeError(f"module 'wingbeat' has no attribute {name!r}")
+
+
+def __dir__():
+    return __all__

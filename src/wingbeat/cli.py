@@ -23,6 +23,8 @@ app.add_typer(study_app, name="study")
 PresetOpt = Annotated[str, typer.Option("--preset", help="parameter preset (see `wingbeat params --list`)")]
 ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="TOML file of parameter overrides")]
 SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="NAME=VALUE override, e.g. wing.J_psi=1e-9")]
+ControllerOpt = Annotated[str, typer.Option("--controller", help="controller: mahjoubi2012 (the paper's) or "
+                                                                  "MODULE:FACTORY, a function of the parameters")]
 
 
 def _params(preset: str, config: Optional[Path], sets: Optional[list[str]]):
@@ -143,7 +145,8 @@ SCENARIO_OPTIONS = {"target_m": "--target", "noise_pos_mm": "--noise-pos", "nois
                     "seed": "--seed", "duration_s": "--duration", "name": "SCENARIO"}
 STUDY_OPTIONS = {"noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
                  "impulse_force_N": "--impulse-force", "impulse_torque_Nm": "--impulse-torque",
-                 "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario"}
+                 "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario",
+                 "controller": "--controller"}
 
 
 def _target(text: Optional[str]):
@@ -169,11 +172,12 @@ def fly(
     seed: Annotated[int, typer.Option("--seed", help="noise seed")] = 0,
     duration: Annotated[float, typer.Option("--duration", help="simulated time [s]")] = 6.0,
     preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+    controller: ControllerOpt = "mahjoubi2012",
     as_json: Annotated[bool, typer.Option("--json", help="print the summary as JSON")] = False,
 ) -> None:
     """Fly one of the paper's Section 7 experiments; exit status 3 if the vehicle crashed."""
-    from .flight import setup as flight_setup
-    from .scenarios import SCENARIOS, make_scenario, run_and_write
+    from .api import fly as fly_flight, get_controller
+    from .scenarios import SCENARIOS, make_scenario
 
     if scenario not in SCENARIOS:
         raise InputError(f"SCENARIO: unknown scenario {scenario!r} (known: {', '.join(SCENARIOS)})")
@@ -184,7 +188,9 @@ def fly(
     sc = make_scenario(SCENARIO_OPTIONS, **fields)
     p = _params(preset, config, set_)
     _writable(out / "summary.json")
-    summary = run_and_write(p, flight_setup(p), sc, out)
+    flight = fly_flight(p, sc, get_controller(controller, p))
+    flight.save(out)
+    summary = flight.summary
     if as_json:
         typer.echo(json.dumps(summary))
     else:
@@ -233,6 +239,7 @@ def study_noise(
     runs: RunsOpt, out: StudyOut, seed: SeedOpt = 0,
     scenario: Annotated[str, typer.Option("--scenario", help="flight experiment")] = "target-seek",
     duration: DurationOpt = 6.0, preset: PresetOpt = "mahjoubi2012", set_: SetOpt = None,
+    controller: ControllerOpt = "mahjoubi2012",
     workers: WorkersOpt = None, scheduler: SchedulerOpt = None, force: ForceOpt = False, chunk_size: ChunkOpt = 32,
 ) -> None:
     """Success rate of seeded noisy flights over a grid of noise levels (Section 7.4 at scale)."""
@@ -241,7 +248,7 @@ def study_noise(
     _run_study(out, workers, scheduler, force, kind="noise", scenario=scenario, runs=runs, seed=seed,
                duration_s=duration, noise_pos_mm=parse_levels(noise_pos, "--noise-pos"),
                noise_ang_deg=parse_levels(noise_ang, "--noise-ang"), preset=preset, sets=tuple(set_ or ()),
-               chunk_size=chunk_size)
+               chunk_size=chunk_size, controller=controller)
 
 
 @study_app.command("perturbation")
@@ -249,8 +256,8 @@ def study_perturbation(
     impulse_force: Annotated[str, typer.Option("--impulse-force", help="force magnitude range MIN:MAX [N]")],
     impulse_torque: Annotated[str, typer.Option("--impulse-torque", help="torque magnitude range MIN:MAX [N m]")],
     runs: RunsOpt, out: StudyOut, seed: SeedOpt = 0, duration: DurationOpt = 6.0,
-    preset: PresetOpt = "mahjoubi2012", set_: SetOpt = None, workers: WorkersOpt = None,
-    scheduler: SchedulerOpt = None, force: ForceOpt = False, chunk_size: ChunkOpt = 32,
+    preset: PresetOpt = "mahjoubi2012", set_: SetOpt = None, controller: ControllerOpt = "mahjoubi2012",
+    workers: WorkersOpt = None, scheduler: SchedulerOpt = None, force: ForceOpt = False, chunk_size: ChunkOpt = 32,
 ) -> None:
     """Recovery from 7 ms impulses of random size and direction at t = 1 s (Section 7.5 at scale)."""
     from .study import parse_span
@@ -258,7 +265,7 @@ def study_perturbation(
     _run_study(out, workers, scheduler, force, kind="perturbation", scenario="perturbation", runs=runs, seed=seed,
                duration_s=duration, impulse_force_N=parse_span(impulse_force, "--impulse-force"),
                impulse_torque_Nm=parse_span(impulse_torque, "--impulse-torque"), preset=preset,
-               sets=tuple(set_ or ()), chunk_size=chunk_size)
+               sets=tuple(set_ or ()), chunk_size=chunk_size, controller=controller)
 
 
 @app.command()

@@ -19,9 +19,11 @@ angle here is in radians, and the sign conventions are those of docs/conventions
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import NamedTuple
 
+import jax
 import jax.numpy as jnp
 
 from .params import Params
@@ -89,11 +91,16 @@ class ControllerState(NamedTuple):
 
 
 class Measurement(NamedTuple):
-    position: jnp.ndarray  # world [m]
-    angles: jnp.ndarray    # (roll, pitch, yaw) [rad]
+    """What the sensors give a controller at one tick (docs/api.md, "Controllers")."""
+
+    position: jnp.ndarray    # world position of the CoM [m], noisy when asked
+    angles: jnp.ndarray      # Tait-Bryan ZXY (roll, pitch, yaw) [rad], noisy when asked
+    time: jnp.ndarray = 0.0  # time since the start of the flight [s]
 
 
 class Reference(NamedTuple):
+    """What a controller is asked to do at one tick."""
+
     target: jnp.ndarray    # world position [m]
     pitch: jnp.ndarray     # body pitch [rad]
 
@@ -193,3 +200,91 @@ def step(model: ControllerModel, s: ControllerState, m: Measurement, ref: Refere
     state = ControllerState(pitch_integral, z_hold, z_integral, h_hold, h_integral, steering, roll, past)
     command = Command(k_rot * jnp.ones(2), psi_0, beta)
     return state, command, Diagnostics(velocity, deviation, steering, z_hold, h_hold, gamma)
+
+
+# --------------------------------------------------------------------------- the plug-in
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Mahjoubi2012:
+    """The paper's controller (Section 6) as a plug-in: ``init``/``step`` over :func:`step`.
+
+    ``model`` holds every gain and constant (a pytree of floats, so gains can be differentiated
+    and vmapped); ``window`` is the number of control samples the measurements are averaged over.
+    """
+
+    model: ControllerModel
+    window: int = dataclasses.field(metadata={"static": True})
+
+    name = "mahjoubi2012"
+    DIAGNOSTICS = {  # name: (units, long name), as written to trajectory.nc
+        "estimated_velocity": ("m/s", "controller's speed estimate"),
+        "deviation_deg": ("deg", "target bearing from the body axis, as measured"),
+        "steering": ("1", "thrust controller steering"),
+        "vertical_hold": ("1", "lift controller in position mode"),
+        "horizontal_hold": ("1", "horizontal controller in position mode"),
+        "gamma": ("1", "roll attenuation factor (Eq 38)"),
+    }
+
+    def init(self, trim: Command, start):
+        """Hovering at ``start`` with the integrators holding the trim (both wings alike)."""
+        core = initial_state(self.model, start, trim.beta, trim.k_rot[0], trim.psi_0[0], self.window)
+        zero = jnp.zeros(())
+        return core, Diagnostics(jnp.zeros(3), zero, core.steering, core.z_hold, core.h_hold, jnp.ones(()))
+
+    def step(self, state, measurement: Measurement, reference: Reference):
+        core, _ = state
+        core, command, diag = step(self.model, core, measurement, reference)
+        return (core, diag), command
+
+    def diagnostics(self, state) -> dict:
+        _, d = state
+        return {"estimated_velocity": d.velocity, "deviation_deg": jnp.degrees(d.deviation), "steering": d.steering,
+                "vertical_hold": d.z_hold, "horizontal_hold": d.h_hold, "gamma": d.gamma}
+
+
+def mahjoubi2012(params: Params) -> Mahjoubi2012:
+    """The paper's controller with the gains and constants of ``params.controller``."""
+    return Mahjoubi2012(controller_model(params), samples_per_cycle(params) * params.controller.average_cycles)
+
+
+BUILT_IN = {"mahjoubi2012": mahjoubi2012}
+
+
+def make_controller(name: str, params: Params):
+    """A controller by name: a built-in (``mahjoubi2012``) or ``module:factory`` (``factory(params)``).
+
+    Anything that cannot be imported or built is an InputError naming ``--controller``.
+    """
+    import importlib
+    import os
+    import sys
+
+    from .errors import InputError
+
+    if name in BUILT_IN:
+        return BUILT_IN[name](params)
+    if ":" not in name:
+        raise InputError(f"--controller: unknown controller {name!r} (built in: {', '.join(BUILT_IN)}; "
+                         "or give MODULE:FACTORY, a function of the parameters)")
+    module_name, factory_name = name.split(":", 1)
+    if "" not in sys.path and os.getcwd() not in sys.path:
+        sys.path.insert(0, os.getcwd())  # a module beside the user, as `python -m` would find it
+    try:
+        module = importlib.import_module(module_name)
+    except Exception as exc:  # any import failure is the user's module's, named in one line
+        raise InputError(f"--controller: cannot import module {module_name!r} ({type(exc).__name__}: {exc})") from None
+    factory = getattr(module, factory_name, None)
+    if not callable(factory):
+        raise InputError(f"--controller: module {module_name!r} has no function {factory_name!r}")
+    try:
+        controller = factory(params)
+    except InputError:
+        raise
+    except Exception as exc:
+        raise InputError(f"--controller: {name}(params) failed ({type(exc).__name__}: {exc})") from None
+    if not (callable(getattr(controller, "init", None)) and callable(getattr(controller, "step", None))):
+        raise InputError(f"--controller: {name}(params) returned {type(controller).__name__}, "
+                         "which has no init(trim, start) and step(state, measurement, reference)")
+    return controller

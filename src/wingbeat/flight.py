@@ -1,12 +1,10 @@
-"""Closed-loop flight: the vehicle of Section 5 under the controller of Section 6 (Section 7).
+"""Setting up flights: integrator steps, the plant, and the hover trim every flight starts from.
 
-One ``lax.scan`` runs the 100 Hz control ticks; inside each, the command is held while a second
-scan integrates the vehicle with fixed steps (``vehicle.multirate_step``): both wing pitches by
-classical RK4 at ``numerics.flight_steps_per_cycle`` steps per stroke (at least the wing model's
-stable count, ``wing.stable_steps``), the body by classical RK4 at ``numerics.wing_substeps``
-times that step, and the actuator lags exactly.  Both steps divide the control period and the
-stroke cycle.  Everything is a pure function of arrays, so flights batch with ``vmap`` (see
-:func:`simulate_batch`).
+Flights run in :func:`wingbeat.plant.rollout`: 100 Hz control ticks, and inside each, with the
+command held, fixed steps of ``vehicle.multirate_step``: both wing pitches by classical RK4 at
+``numerics.flight_steps_per_cycle`` steps per stroke (at least the wing model's stable count,
+``wing.stable_steps``), the body by classical RK4 at ``numerics.wing_substeps`` times that step,
+and the actuator lags exactly.  Both steps divide the control period and the stroke cycle.
 
 A flight starts hovering at rest at ``start`` facing +x, trimmed: both joints at the stiffness
 whose lift carries the weight, the stroke bias that cancels the mean pitch moment, the wings in
@@ -25,16 +23,13 @@ from jax import lax
 from scipy.optimize import brentq, root
 
 from .body import BodyState, euler_zxy, quaternion_zxy, rotation_matrix
-from .controller import (ControllerModel, ControllerState, Measurement, Reference, controller_model,
-                         initial_state, samples_per_cycle, step as control_step)
+from .controller import ControllerModel, controller_model, samples_per_cycle
 from .errors import InputError
 from .params import Params
+from .plant import Limits, Plant
 from .vehicle import (Command, VehicleModel, VehicleState, flatten, mean_wrench_at_trim, multirate_step, unflatten,
                       vehicle_model)
 from .wing import cycle_history_jit, periodic_state_jit, stable_steps, wing_model
-
-CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
-
 
 class Setup(NamedTuple):
     vehicle: VehicleModel
@@ -55,26 +50,6 @@ class Trim(NamedTuple):
     psi_0: float       # both set points [rad]: cancels the mean surge force of a biased stroke
     state: VehicleState
     residual: float    # largest mean heave or surge acceleration [m/s^2] or pitch rate [rad/s] left
-
-
-class Inputs(NamedTuple):
-    """Per control tick (leading axis): what the controller is asked and the noise it sees."""
-
-    target: jnp.ndarray     # (n, 3) [m]
-    pitch_ref: jnp.ndarray  # (n,) [rad]
-    noise: jnp.ndarray      # (n, 6): position [m], then (roll, pitch, yaw) [rad]
-
-
-class Impulse(NamedTuple):
-    """An external force and torque (body frame) held from ``start`` for ``duration`` (Section 7.5)."""
-
-    start: jnp.ndarray
-    duration: jnp.ndarray
-    force: jnp.ndarray   # (3,) [N]
-    torque: jnp.ndarray  # (3,) [N m]
-
-
-NO_IMPULSE = Impulse(jnp.zeros(()), jnp.zeros(()), jnp.zeros(3), jnp.zeros(3))
 
 
 class Samples(NamedTuple):
@@ -219,105 +194,14 @@ def hover_command(s: Setup) -> Command:
     return Command(t.k_rot * jnp.ones(2), t.psi_0 * jnp.ones(2), jnp.asarray(t.beta))
 
 
-def initial_states(s: Setup, start) -> tuple[VehicleState, ControllerState]:
-    """Hovering trimmed at ``start`` facing +x, the controller's integrators holding the trim."""
-    t = s.trim
-    body = t.state.body._replace(position=t.state.body.position + jnp.asarray(start, float))
-    return t.state._replace(body=body), initial_state(s.controller, start, t.beta, t.k_rot, t.psi_0, s.window)
+def initial_vehicle(s: Setup, start) -> VehicleState:
+    """The trimmed vehicle hovering at ``start`` (world position [m]) facing +x."""
+    body = s.trim.state.body._replace(position=s.trim.state.body.position + jnp.asarray(start, float))
+    return s.trim.state._replace(body=body)
 
 
-def measure(state: VehicleState, noise) -> Measurement:
-    """What the controller sees: position and ZXY angles, each with its noise sample added."""
-    return Measurement(state.body.position + noise[:3], jnp.stack(euler_zxy(state.body.attitude)) + noise[3:])
-
-
-class Record(NamedTuple):
-    """One sample per control tick, taken when the command is issued."""
-
-    position: jnp.ndarray
-    velocity: jnp.ndarray   # world frame
-    angles: jnp.ndarray     # roll, pitch, yaw
-    rates: jnp.ndarray      # body frame
-    beta: jnp.ndarray
-    k_rot: jnp.ndarray      # (2,) as applied (after the actuator lag)
-    psi_0: jnp.ndarray      # (2,)
-    command_k_rot: jnp.ndarray
-    command_psi_0: jnp.ndarray
-    command_beta: jnp.ndarray
-    measured_position: jnp.ndarray
-    measured_angles: jnp.ndarray
-    estimated_velocity: jnp.ndarray
-    deviation: jnp.ndarray
-    steering: jnp.ndarray
-    z_hold: jnp.ndarray
-    h_hold: jnp.ndarray
-    gamma: jnp.ndarray
-    crash: jnp.ndarray      # CRASH_* code, sticky
-
-
-def _simulate(vm: VehicleModel, cm: ControllerModel, crash_cos_tilt, vehicle: VehicleState,
-              control: ControllerState, inputs: Inputs, impulse: Impulse, steps_per_tick: int, substeps: int) -> Record:
-    dt = cm.dt
-    h = dt / steps_per_tick
-
-    def crash_code(state: VehicleState):
-        finite = jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in jax.tree_util.tree_leaves(state)]))
-        up = rotation_matrix(state.body.attitude)[2, 2]  # cos of the tilt of the body z axis
-        return jnp.where(~finite, CRASH_DIVERGED, jnp.where(up < crash_cos_tilt, CRASH_TILT, CRASH_NONE))
-
-    def tick(carry, xs):
-        state, ctrl, crash = carry
-        index, target, pitch_ref, noise = xs
-        m = measure(state, noise)
-        ctrl, cmd, diag = control_step(cm, ctrl, m, Reference(target, pitch_ref))
-        t = index * dt + jnp.arange(steps_per_tick) * h
-        overlap = jnp.clip(jnp.minimum(t + h, impulse.start + impulse.duration)
-                           - jnp.maximum(t, impulse.start), 0.0, h) / h  # exact impulse per step
-
-        def substep(st, xs):
-            ti, push = xs
-            return multirate_step(vm, ti, st, h, substeps, cmd, tuple(push * impulse.force), tuple(push * impulse.torque)), None
-
-        new, _ = lax.scan(substep, flatten(state), (t, overlap))
-        new = unflatten(new)
-        b = state.body
-        rec = Record(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)),
-                     b.rates, state.beta, state.k_rot, state.psi_0, cmd.k_rot, cmd.psi_0, cmd.beta,
-                     m.position, m.angles, diag.velocity, diag.deviation, diag.steering, diag.z_hold,
-                     diag.h_hold, diag.gamma, crash)
-        crash = jnp.where(crash == CRASH_NONE, crash_code(new), crash)
-        new = jax.tree_util.tree_map(lambda a, b_: jnp.where(crash == CRASH_NONE, a, b_), new, state)
-        return (new, ctrl, crash), rec
-
-    n = inputs.pitch_ref.shape[0]
-    xs = (jnp.arange(n, dtype=float), inputs.target, inputs.pitch_ref, inputs.noise)
-    _, records = lax.scan(tick, (vehicle, control, jnp.asarray(CRASH_NONE)), xs)
-    return records
-
-
-_simulate_jit = jax.jit(_simulate, static_argnames=("steps_per_tick", "substeps"))
-
-
-def _simulate_batch(vm, cm, crash_cos_tilt, vehicle, control, inputs, impulse, steps_per_tick: int,
-                    substeps: int) -> Record:
-    def one(v, c, i, imp):
-        return _simulate(vm, cm, crash_cos_tilt, v, c, i, imp, steps_per_tick, substeps)
-
-    return jax.vmap(one)(vehicle, control, inputs, impulse)
-
-
-_simulate_batch_jit = jax.jit(_simulate_batch, static_argnames=("steps_per_tick", "substeps"))
-
-
-def simulate(s: Setup, vehicle: VehicleState, control: ControllerState, inputs: Inputs,
-             impulse: Impulse = NO_IMPULSE) -> Record:
-    """Run one flight (compiled); one Record per control tick.  After a crash the state is frozen."""
-    return _simulate_jit(s.vehicle, s.controller, s.crash_cos_tilt, vehicle, control, inputs, impulse,
-                         steps_per_tick=s.steps_per_tick, substeps=s.substeps)
-
-
-def simulate_batch(s: Setup, vehicle: VehicleState, control: ControllerState, inputs: Inputs,
-                   impulse: Impulse) -> Record:
-    """:func:`simulate` over a leading batch axis of every state, input and impulse (vmap)."""
-    return _simulate_batch_jit(s.vehicle, s.controller, s.crash_cos_tilt, vehicle, control, inputs, impulse,
-                               steps_per_tick=s.steps_per_tick, substeps=s.substeps)
+def plant(s: Setup) -> Plant:
+    """The open plant: vehicle model, actuator limits (``controller.k_min`` ... ``beta_max_deg``) and steps."""
+    c = s.controller
+    return Plant(s.vehicle, Limits(c.k_min, c.k_max, c.psi0_max, c.beta_max), c.dt, s.crash_cos_tilt,
+                 s.steps_per_tick, s.substeps)

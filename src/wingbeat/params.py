@@ -1,8 +1,9 @@
 """Validated parameters: defaults, presets, TOML files and ``--set name=value`` overrides.
 
 Every physical parameter lives at a dotted name (``wing.J_psi``) with a unit.  The defaults are
-the paper's tables exactly as printed (preset ``mahjoubi2012-printed``); other presets are small
-TOML files of overrides in ``wingbeat/presets``.  All values are SI unless the name says otherwise
+the default preset ``mahjoubi2012`` (the paper's tables, with the wing's pitch inertia and damping
+read as docs/reproduction.md explains), so ``Params()`` equals ``load_params()``; other presets,
+the tables exactly as printed among them, are small TOML files of overrides in ``wingbeat/presets``.  All values are SI unless the name says otherwise
 (``_deg``, ``_hz``).
 """
 
@@ -67,8 +68,10 @@ class PlanformTable(Section):
 
 class Wing(Section):
     R_W: float = _unit("m", "wing span (Table 1)", default=8e-2, gt=0)
-    J_psi: float = _unit("kg m^2", "pitch moment of inertia of one wing (Table 1)", default=1.5e-4, gt=0)
-    b_psi: float = _unit("N m s", "passive pitch damping of one wing (Table 1)", default=1e-8, ge=0)
+    J_psi: float = _unit("kg m^2", "pitch moment of inertia of one wing (Table 1 prints 1.5e-4; a light wing's, "
+                                   "docs/reproduction.md)", default=1.0e-9, gt=0)
+    b_psi: float = _unit("N m s", "passive pitch damping of one wing (Table 1 prints 1e-8; fitted to Section 4)",
+                         default=5.7e-6, ge=0)
     cop_chord_fraction: float = _unit(
         "1", "chordwise centre of pressure of each blade element, from the pitch axis",
         default=0.25, gt=0, le=1,
@@ -290,9 +293,15 @@ def parse_sets(items: list[str]) -> dict[str, Any]:
 
 
 def load_params(
-    preset: str = DEFAULT_PRESET, config: str | Path | None = None, sets: list[str] | None = None
+    preset: str = DEFAULT_PRESET, config: str | Path | None = None, sets: list[str] | None = None,
+    overrides: dict[str, Any] | None = None,
 ) -> Params:
-    """Preset, then the TOML file, then ``--set`` items: each later one wins."""
+    """The validated parameters: the preset, then the TOML file, then ``--set`` items, then ``overrides``.
+
+    Each later one wins.  ``overrides`` maps dotted names to values,
+    ``{"wing.J_psi": 2e-9, "controller.rate_hz": 200}``; an unknown name or a value that breaks a
+    rule is an InputError naming it.
+    """
     data = preset_overrides(preset)
     if config is not None:
         path = Path(config)
@@ -303,7 +312,21 @@ def load_params(
         data = _merge(data, file_data)
     if sets:
         data = _merge(data, parse_sets(sets))
+    if overrides:
+        data = _merge(data, _nest(overrides))
     return _validate(data)
+
+
+def _nest(overrides: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    """``{"wing.J_psi": 2e-9}`` -> ``{"wing": {"J_psi": 2e-9}}``, every name checked."""
+    out: dict[str, dict[str, Any]] = {}
+    for dotted, value in overrides.items():
+        if not isinstance(dotted, str) or dotted.count(".") != 1:
+            raise InputError(f"overrides: expected a dotted name section.parameter, e.g. wing.J_psi (got {dotted!r})")
+        section, name = dotted.split(".")
+        _check_known({section: {name: None}}, "overrides")
+        out.setdefault(section, {})[name] = value
+    return out
 
 
 def with_overrides(params: Params, **sections: dict[str, Any]) -> Params:

@@ -131,19 +131,23 @@ def _s(value, unit="s", digits=2):
 
 def flight_section(out: Path, log=print) -> str:
     """Run the Section 7 experiments into ``out/flight/*`` and return the report's table."""
-    from .flight import setup as flight_setup
-    from .scenarios import make_scenario, run_and_write
+    from .api import flight_setup, fly
+    from .scenarios import make_scenario
 
     params = load_params("mahjoubi2012")
     s = flight_setup(params)
     runs = {}
+
+    def run(folder, params, fields):
+        flight = fly(params, make_scenario(**fields))
+        flight.save(out / "flight" / folder)
+        return flight.summary
+
     for folder, fields in FLIGHTS:
         log(f"Section 7: {folder}")
-        runs[folder] = run_and_write(params, s, make_scenario(**fields), out / "flight" / folder)
+        runs[folder] = run(folder, params, fields)
     log(f"Section 7: target-seek with preset {OTHER_READING}")
-    other = load_params(OTHER_READING)
-    runs["target-seek-cop-ahead"] = run_and_write(other, flight_setup(other), make_scenario(name="target-seek"),
-                                                  out / "flight" / "target-seek-cop-ahead")
+    runs["target-seek-cop-ahead"] = run("target-seek-cop-ahead", load_params(OTHER_READING), {"name": "target-seek"})
     h, p, ts, tn, pt = (runs[k] for k in ("hover-takeoff", "pitch-tracking", "target-seek", "target-seek-noise",
                                            "perturbation"))
     ts12, ahead = runs["target-seek-12s"], runs["target-seek-cop-ahead"]

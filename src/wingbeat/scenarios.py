@@ -11,14 +11,17 @@ import math
 import time
 from typing import Literal
 
+import jax
 import numpy as np
 import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from . import __version__
 from .errors import validated
-from .flight import CRASH_TILT, Impulse, Inputs, Record, Setup, initial_states, simulate, simulate_batch, step_sizes
+from .controller import Mahjoubi2012
+from .flight import Setup, hover_command, initial_vehicle, plant, step_sizes
 from .params import Params
+from .plant import CRASH_TILT, Impulse, Inputs, Record, flight_state, rollout
 
 SCENARIOS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation")
 DEFAULT_TARGET = {"hover-takeoff": (0.0, 0.0, 1.0), "pitch-tracking": (0.0, 0.0, 0.0),
@@ -124,36 +127,53 @@ def flight_inputs(setup: Setup, scenario: Scenario) -> Inputs:
     return Inputs(target, pitch, noise(setup, scenario))
 
 
-def fly(setup: Setup, scenario: Scenario) -> tuple[Record, float]:
-    """One flight: its records (numpy) and the wall time of the simulation."""
-    vehicle, control = initial_states(setup, (0.0, 0.0, 0.0))
-    start = time.perf_counter()
-    rec = simulate(setup, vehicle, control, flight_inputs(setup, scenario), impulse(scenario))
-    rec = Record(*(np.asarray(a) for a in rec))
-    return rec, time.perf_counter() - start
+def paper_controller(setup: Setup) -> Mahjoubi2012:
+    """The paper's controller with the constants this setup was made with."""
+    return Mahjoubi2012(setup.controller, setup.window)
 
 
-def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True) -> Record:
+def _rollout_batch(plant_, controller, initial, inputs, impulse_):
+    return jax.vmap(rollout, in_axes=(None, None, 0, 0, 0))(plant_, controller, initial, inputs, impulse_)
+
+
+_rollout_jit = jax.jit(rollout)
+_rollout_batch_jit = jax.jit(_rollout_batch)
+
+
+def initial_flight(setup: Setup, controller):
+    """The trimmed vehicle hovering at the origin, and the controller's state holding the trim."""
+    return flight_state(controller, initial_vehicle(setup, (0.0, 0.0, 0.0)), hover_command(setup), (0.0, 0.0, 0.0))
+
+
+def fly(setup: Setup, scenario: Scenario, controller=None) -> tuple[Record, float]:
+    """One flight (compiled), by default under the paper's controller: its records (numpy) and wall time."""
+    controller = paper_controller(setup) if controller is None else controller
+    begin = time.perf_counter()
+    rec = _rollout_jit(plant(setup), controller, initial_flight(setup, controller), flight_inputs(setup, scenario),
+                       impulse(scenario))
+    rec = rec.numpy()
+    return rec, time.perf_counter() - begin
+
+
+def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, controller=None) -> Record:
     """Many flights of one length and kind in one vmap call; records get a leading flight axis.
 
     With several JAX devices (on CPU: ``XLA_FLAGS=--xla_force_host_platform_device_count=N``) and
     ``split``, the flights are divided among them when their number divides evenly.  A flight's
     numbers can then differ in the last bit from an unsplit run (other vector widths).
     """
-    import jax
     from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
-    vehicle, control = initial_states(setup, (0.0, 0.0, 0.0))
+    controller = paper_controller(setup) if controller is None else controller
     n = len(scenarios)
     stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
     batched = lambda tree: jax.tree_util.tree_map(lambda a: np.broadcast_to(a, (n, *np.shape(a))), tree)  # noqa: E731
-    args = (batched(vehicle), batched(control), stack([flight_inputs(setup, sc) for sc in scenarios]),
+    args = (batched(initial_flight(setup, controller)), stack([flight_inputs(setup, sc) for sc in scenarios]),
             stack([impulse(sc) for sc in scenarios]))
     devices = jax.devices()
     if split and len(devices) > 1 and n % len(devices) == 0:
         args = jax.device_put(args, NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights")))
-    rec = simulate_batch(setup, *args)
-    return Record(*(np.asarray(a) for a in rec))
+    return _rollout_batch_jit(plant(setup), controller, *args).numpy()
 
 
 # --------------------------------------------------------------------------- summaries
@@ -232,8 +252,26 @@ def summarize(setup: Setup, scenario: Scenario, rec: Record, wall_time: float) -
     return out
 
 
-def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record) -> xr.Dataset:
+def controller_name(controller) -> str:
+    return getattr(controller, "name", type(controller).__name__)
+
+
+def _diagnostic_variables(rec: Record, controller) -> dict:
+    """The controller's own diagnostics, with the units and names it declares (``DIAGNOSTICS``)."""
+    info = getattr(controller, "DIAGNOSTICS", {})
+    extra_dims = {(): (), (2,): ("wing",), (3,): ("axis",)}
+    out = {}
+    for name, data in rec.diagnostics.items():
+        data = np.asarray(data)
+        dims = ("time", *extra_dims.get(data.shape[1:], tuple(f"{name}_{i}" for i in range(data.ndim - 1))))
+        units, long_name = info.get(name, ("", name))
+        out[name] = (dims, data.astype("i1") if data.dtype == bool else data, units, long_name)
+    return out
+
+
+def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record, controller=None) -> xr.Dataset:
     """trajectory.nc: one sample per control tick, SI units, angles in degrees where the name says."""
+    controller = paper_controller(setup) if controller is None else controller
     t = times(setup, scenario)
     target, pitch_ref = references(setup, scenario)
     deg = np.degrees
@@ -253,33 +291,13 @@ def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record) ->
         "pitch_ref_deg": (("time",), deg(pitch_ref), "deg", "pitch reference"),
         "measured_position": (("time", "axis"), rec.measured_position, "m", "position as the controller saw it"),
         "measured_angles_deg": (("time", "angle"), deg(rec.measured_angles), "deg", "angles as the controller saw them"),
-        "estimated_velocity": (("time", "axis"), rec.estimated_velocity, "m/s", "controller's speed estimate"),
-        "deviation_deg": (("time",), deg(rec.deviation), "deg", "target bearing from the body axis, as measured"),
-        "steering": (("time",), rec.steering.astype("i1"), "1", "thrust controller steering"),
-        "vertical_hold": (("time",), rec.z_hold.astype("i1"), "1", "lift controller in position mode"),
-        "horizontal_hold": (("time",), rec.h_hold.astype("i1"), "1", "horizontal controller in position mode"),
-        "gamma": (("time",), rec.gamma, "1", "roll attenuation factor (Eq 38)"),
         "crash": (("time",), rec.crash.astype("i1"), "1", "0 flying, 1 tilted, 2 diverged"),
+        **_diagnostic_variables(rec, controller),
     }
     ds = xr.Dataset({name: (dims, data, {"units": u, "long_name": d}) for name, (dims, data, u, d) in v.items()},
                     coords={"time": ("time", t, {"units": "s"}), "axis": list(xyz), "angle": list(ang), "wing": list(side)})
     ds.attrs.update({"scenario": scenario.model_dump_json(), "parameters": params.model_dump_json(),
-                     "wingbeat_version": __version__, "samples_per_stroke": setup.samples, **step_sizes(setup)})
+                     "wingbeat_version": __version__, "samples_per_stroke": setup.samples,
+                     "controller": controller_name(controller), **step_sizes(setup)})
     return ds
 
-
-def run_and_write(params: Params, setup: Setup, scenario: Scenario, out, title: str | None = None) -> dict:
-    """Fly one scenario and write DIR/trajectory.nc, DIR/figure.png and DIR/summary.json."""
-    from pathlib import Path
-
-    from .plots import flight_figure
-    from .results import write_json, write_netcdf
-
-    out = Path(out)
-    rec, wall = fly(setup, scenario)
-    summary = summarize(setup, scenario, rec, wall)
-    ds = to_dataset(setup, params, scenario, rec)
-    write_netcdf(ds, out / "trajectory.nc")
-    flight_figure(ds, out / "figure.png", title)
-    write_json(summary, out / "summary.json")
-    return summary

@@ -49,6 +49,7 @@ class StudyConfig(BaseModel):
     impulse_torque_Nm: tuple[float, float] = (0.0, 0.0)
     preset: str = "mahjoubi2012"
     sets: tuple[str, ...] = ()
+    controller: str = "mahjoubi2012"  # a built-in name or MODULE:FACTORY
     chunk_size: int = Field(32, ge=1, le=4096)
 
     @field_validator("noise_pos_mm", "noise_ang_deg")
@@ -141,24 +142,26 @@ def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
     """Fly one chunk (a fixed-size vmap batch; the last one padded) and return its per-flight results."""
     import os
 
-    from .scenarios import Record, fly_batch, summarize
+    from .scenarios import fly_batch, summarize
 
     marker = os.environ.get(FAULT_ONCE)
     if marker and not os.path.exists(marker):  # fault injection for the tests: a worker dies mid-chunk
         Path(marker).write_text(str(chunk))
         os._exit(1)
+    from .controller import make_controller
+
     config = StudyConfig.model_validate_json(config_json)
-    _, s = _setup(config.preset, config.sets)
+    params, s = _setup(config.preset, config.sets)
     table = flight_table(config)
     first = chunk * config.chunk_size
     index = np.arange(first, min(first + config.chunk_size, config.flights))
     padded = np.resize(index, config.chunk_size)  # one compiled shape for every chunk
     scenarios = [_scenario(config, table, int(i)) for i in padded]
-    rec = fly_batch(s, scenarios, split=False)  # one device: a split batch can differ in the last bit
+    controller = make_controller(config.controller, params)
+    rec = fly_batch(s, scenarios, split=False, controller=controller)  # one device: a split batch can differ in the last bit
     out = {k: [] for k in ("final_error_m", "arrival_time_s", "max_abs_roll_deg", "max_abs_pitch_deg", "crashed")}
     for j in range(len(index)):
-        one = Record(*(a[j] for a in rec))
-        summary = summarize(s, scenarios[j], one, 0.0)
+        summary = summarize(s, scenarios[j], rec.at(j), 0.0)
         for k in out:
             value = summary[k]
             out[k].append(np.nan if value is None else value)
@@ -202,7 +205,10 @@ def prepare(folder: Path, config: StudyConfig, force: bool = False) -> list[int]
             shutil.rmtree(folder / "chunks", ignore_errors=True)
             for name in ("results.nc", "summary.json", "success.png"):
                 (folder / name).unlink(missing_ok=True)
+    from .controller import make_controller
+
     params = load_params(config.preset, None, list(config.sets))  # validates preset and --set now
+    make_controller(config.controller, params)  # and that the controller can be built
     record["parameters"] = params.model_dump(mode="json")
     write_json(record, stored)
     return [c for c in range(config.chunks) if not _chunk_path(folder, c).is_file()]

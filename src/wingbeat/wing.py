@@ -8,7 +8,8 @@ integrated with fixed-step classical RK4 inside ``lax.scan``; the cycle integral
 thrust ride along as extra states, so cycle averages are as accurate as the pitch itself.  The
 periodic steady state is reached by running whole stroke cycles until one cycle changes the state
 (psi, psi'/omega) by less than ``numerics.periodic_tol`` (a ``lax.while_loop``, so it batches with
-``vmap``; reverse-mode ``grad`` is not available through it, ``jacfwd`` is).
+``vmap``).  :func:`cycle_average` wraps the same iteration in ``lax.custom_root`` so that forward
+and reverse-mode derivatives come from the implicit function theorem.
 """
 
 from __future__ import annotations
@@ -41,22 +42,37 @@ class WingModel(NamedTuple):
     omega: float      # stroke angular frequency [rad/s]
 
 
-def wing_model(params: Params) -> WingModel:
-    """Blade-element integration of the configured planform, scaled by rho and R_W^4 (Eqs 23-27)."""
-    w, env, aero = params.wing, params.environment, params.aero
-    const = blade_element_constants(Planform.from_wing(w), aero.C_rot, w.cop_chord_fraction)
-    scale = env.rho * w.R_W**4
+WING_PARAMETERS = ("environment.rho", "wing.R_W", "wing.J_psi", "wing.b_psi", "wing.cop_chord_fraction",
+                   "aero.C_N_max", "aero.C_T_max", "aero.C_T_cutoff_deg", "aero.C_rot", "stroke.phi_0_deg",
+                   "stroke.frequency_hz")  # the float parameters a WingModel is made of
+
+
+def wing_model(params: Params, values: dict | None = None) -> WingModel:
+    """Blade-element integration of the configured planform, scaled by rho and R_W^4 (Eqs 23-27).
+
+    ``values`` replaces parameters of :data:`WING_PARAMETERS` by dotted name; they may be JAX values
+    (traced), so that derivatives reach them, and are not validated.
+    """
+    values = values or {}
+
+    def get(dotted: str):
+        section, name = dotted.split(".")
+        return values[dotted] if dotted in values else getattr(getattr(params, section), name)
+
+    deg = math.pi / 180
+    const = blade_element_constants(Planform.from_wing(params.wing), get("aero.C_rot"), get("wing.cop_chord_fraction"))
+    scale = get("environment.rho") * get("wing.R_W")**4
     return WingModel(
         K_trs=const.translational * scale,
         K_rot=const.rotational * scale,
-        z_cop=const.z_cop * w.R_W,
-        J=w.J_psi,
-        b=w.b_psi,
-        C_N_max=aero.C_N_max,
-        C_T_max=aero.C_T_max,
-        C_T_cutoff=math.radians(aero.C_T_cutoff_deg),
-        phi_0=math.radians(params.stroke.phi_0_deg),
-        omega=2 * math.pi * params.stroke.frequency_hz,
+        z_cop=const.z_cop * get("wing.R_W"),
+        J=get("wing.J_psi"),
+        b=get("wing.b_psi"),
+        C_N_max=get("aero.C_N_max"),
+        C_T_max=get("aero.C_T_max"),
+        C_T_cutoff=get("aero.C_T_cutoff_deg") * deg,
+        phi_0=get("stroke.phi_0_deg") * deg,
+        omega=2 * math.pi * get("stroke.frequency_hz"),
     )
 
 
@@ -187,6 +203,52 @@ periodic_state_jit = jax.jit(periodic_state, static_argnames=("steps", "max_cycl
 periodic_state_batch_jit = jax.jit(periodic_state_batch, static_argnames=("steps", "max_cycles"))
 
 
+class CycleAverage(NamedTuple):
+    """One wing's periodic stroke cycle: means of lift and thrust [N], extreme pitch [rad], start state."""
+
+    lift: jnp.ndarray
+    thrust: jnp.ndarray
+    psi_min: jnp.ndarray
+    psi_max: jnp.ndarray
+    state: jnp.ndarray   # (psi [rad], psi' [rad/s]) at phase 0 of the periodic cycle
+
+
+def cycle_average(model: WingModel, k_rot, psi_0, steps: int = 200, max_cycles: int = 60,
+                  tol: float = 1e-9) -> CycleAverage:
+    """Means over the periodic cycle (Eqs 29-31), differentiable in both modes.
+
+    The periodic state y* = F(y*) of the stroke-cycle map F is found by the same cycle iteration as
+    :func:`periodic_state`, inside ``lax.custom_root``: its derivatives come from the implicit
+    function theorem, dy* = (I - dF/dy)^-1 dF/dtheta (a 2 x 2 solve), not from differentiating the
+    iteration, so ``grad`` and ``jacrev`` work and cost one cycle, whatever the cycles run.  The
+    means are then those of one more cycle from y*, differentiated directly.
+    """
+    phi_dot = stroke_rates(model, steps)
+
+    def residual(y):
+        return rk4_cycle(model, k_rot, psi_0, y, phi_dot)[0] - y
+
+    def iterate(f, y0):  # y <- F(y) = y + f(y) until one cycle moves it by less than tol
+        def cond(c):
+            n, y, res = c
+            return (n < max_cycles) & ~(res <= tol) & jnp.all(jnp.isfinite(y))
+
+        def body(c):
+            n, y, _ = c
+            step = f(y)
+            return n + 1, y + step, jnp.maximum(jnp.abs(step[0]), jnp.abs(step[1]) / model.omega)
+
+        return lax.while_loop(cond, body, (jnp.zeros((), int), y0, jnp.asarray(jnp.inf)))[1]
+
+    def tangent_solve(g, y):
+        return jnp.linalg.solve(jax.jacobian(g)(y), y)
+
+    start = jnp.stack([jnp.asarray(psi_0, dtype=float), jnp.zeros(())])
+    state = lax.custom_root(residual, lax.stop_gradient(start), iterate, tangent_solve)
+    _, lift, thrust, lo, hi, _ = rk4_cycle(model, k_rot, psi_0, state, phi_dot)
+    return CycleAverage(lift, thrust, lo, hi, state)
+
+
 def cycle_history(model: WingModel, k_rot, psi_0, state, steps: int = 200):
     """Time series over one cycle starting from ``state`` (normally ``PeriodicState.state``)."""
     phi_dot = stroke_rates(model, steps)
@@ -200,4 +262,4 @@ cycle_history_jit = jax.jit(cycle_history, static_argnames=("steps",))
 
 
 __all__ = ["WingForces", "WingModel", "wing_model", "stroke", "pitch_acceleration", "rk4_cycle",
-           "PeriodicState", "periodic_state", "periodic_state_batch", "cycle_history"]
+           "PeriodicState", "periodic_state", "periodic_state_batch", "CycleAverage", "cycle_average", "cycle_history"]

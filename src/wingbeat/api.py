@@ -1,0 +1,155 @@
+"""The public Python API (docs/api.md): forces of one wing, flights, their records and figures.
+
+Units: SI everywhere (m, kg, s, N, rad) except where a name ends in ``_deg`` (degrees) or ``_mm``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from functools import lru_cache
+from pathlib import Path
+from typing import Any
+
+from .errors import InputError
+from .params import Params, check_set_point, check_stiffness
+
+
+def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | None = None):
+    """One wing's means over its periodic stroke cycle, as a :class:`wingbeat.wing.CycleAverage`.
+
+    ``k_rot`` [N m/rad] and ``psi0_deg`` [deg] set the joint.  Fields: ``lift`` and ``thrust``
+    [N, per wing], ``psi_min`` and ``psi_max`` [rad], ``state`` (psi [rad], psi' [rad/s] at phase 0).
+    Works under ``jax.jit``, ``jax.vmap``, ``jax.grad``, ``jax.jacfwd`` and ``jax.jacrev`` with respect
+    to the joint setting and to the float parameters in ``overrides`` (dotted names from
+    ``wingbeat.wing.WING_PARAMETERS``, values that may be traced), e.g.
+    ``jax.grad(lambda J: cycle_average(p, 1.4e-3, 0.0, {"wing.J_psi": J}).lift)(1e-9)``.
+    Reverse mode differentiates the periodic fixed point implicitly (``wingbeat.wing.cycle_average``).
+    The step count is the stable one for ``params`` at ``controller.k_max``.
+    """
+    import jax.numpy as jnp
+
+    from .wing import WING_PARAMETERS, cycle_average as _cycle_average, stable_steps, wing_model
+
+    unknown = sorted(set(overrides or {}) - set(WING_PARAMETERS))
+    if unknown:
+        raise InputError(f"overrides: {unknown[0]!r} is not a parameter of one wing's cycle "
+                         f"(those are: {', '.join(WING_PARAMETERS)})")
+    for value, check in ((k_rot, check_stiffness), (psi0_deg, check_set_point)):
+        if isinstance(value, (int, float)):
+            check(float(value))
+    n = params.numerics
+    steps = stable_steps(wing_model(params), params.controller.k_max, n.steps_per_cycle)
+    model = wing_model(params, overrides)
+    return _cycle_average(model, k_rot, jnp.radians(psi0_deg), steps=steps, max_cycles=n.max_cycles,
+                          tol=n.periodic_tol)
+
+
+@lru_cache(maxsize=8)
+def _setup(params_json: str):
+    from .flight import setup
+
+    return setup(Params.model_validate_json(params_json))
+
+
+def flight_setup(params: Params):
+    """The trimmed flight setup of these parameters, computed once per process."""
+    return _setup(params.model_dump_json())
+
+
+def get_controller(name_or_object, params: Params):
+    """A controller: a built-in name (``"mahjoubi2012"``), ``"module:factory"``, or the object itself."""
+    from .controller import make_controller
+
+    if isinstance(name_or_object, str):
+        return make_controller(name_or_object, params)
+    if not (callable(getattr(name_or_object, "init", None)) and callable(getattr(name_or_object, "step", None))):
+        raise InputError(f"controller: {type(name_or_object).__name__} has no init(trim, start) and "
+                         "step(state, measurement, reference)")
+    return name_or_object
+
+
+@dataclasses.dataclass
+class Flight:
+    """One flight: its trajectory (xarray Dataset, the contents of trajectory.nc) and summary."""
+
+    dataset: Any        # xarray.Dataset, one sample per control tick
+    summary: dict       # the numbers of summary.json
+    record: Any         # the raw per-tick arrays (wingbeat.plant.Record, numpy)
+    params: Params
+    scenario: Any       # wingbeat.scenarios.Scenario
+    controller: Any
+
+    def plot(self, path: str | Path | None = None, title: str | None = None):
+        """The eight-panel figure of the paper's Figs 13-17: written to ``path`` (PNG), or returned."""
+        from .plots import flight_figure
+
+        return flight_figure(self.dataset, None if path is None else Path(path), title)
+
+    def save(self, folder: str | Path) -> Path:
+        """Write trajectory.nc, figure.png and summary.json into ``folder``, as ``wingbeat fly`` does."""
+        from .results import write_json, write_netcdf
+
+        folder = Path(folder)
+        write_netcdf(self.dataset, folder / "trajectory.nc")
+        self.plot(folder / "figure.png")
+        write_json(self.summary, folder / "summary.json")
+        return folder
+
+
+def scenario(name="target-seek", **fields):
+    """A validated flight experiment (``wingbeat.scenarios.Scenario``): see its fields for units."""
+    from .scenarios import Scenario, make_scenario
+
+    if isinstance(name, Scenario):
+        return name.model_copy(update=fields) if fields else name
+    return make_scenario(name=name, **fields)
+
+
+def fly(params: Params, scenario_or_name="target-seek", controller="mahjoubi2012", seed: int | None = None,
+        **scenario_fields) -> Flight:
+    """Fly one experiment and return its :class:`Flight`.
+
+    ``scenario_or_name`` is a Scenario or one of hover-takeoff, pitch-tracking, target-seek,
+    perturbation; further keywords are its fields (``target_m``, ``duration_s``, ``noise_pos_mm``,
+    ``noise_ang_deg``, ...); ``seed`` fixes the measurement noise.  ``controller`` is a built-in
+    name, ``"module:factory"`` or a controller object (docs/api.md, "Controllers").
+    """
+    from .scenarios import fly as fly_scenario, summarize, to_dataset
+
+    if seed is not None:
+        scenario_fields["seed"] = seed
+    sc = scenario(scenario_or_name, **scenario_fields)
+    ctrl = get_controller(controller, params)
+    s = flight_setup(params)
+    rec, wall = fly_scenario(s, sc, ctrl)
+    summary = {**summarize(s, sc, rec, wall), "controller": _name(ctrl)}
+    return Flight(to_dataset(s, params, sc, rec, ctrl), summary, rec, params, sc, ctrl)
+
+
+def _name(ctrl) -> str:
+    from .scenarios import controller_name
+
+    return controller_name(ctrl)
+
+
+def hover(params: Params):
+    """What a flight starts from: ``(plant, trim, vehicle_state)`` for :func:`wingbeat.rollout`.
+
+    ``plant`` holds the vehicle's parameters (a pytree), its actuator limits and steps; ``trim`` is the
+    hover command (``Command``: k_rot [N m/rad] and psi_0 [rad] of each wing, beta [rad]); the vehicle
+    hovers trimmed at the origin facing +x.
+    """
+    from .flight import hover_command, initial_vehicle, plant
+
+    s = flight_setup(params)
+    return plant(s), hover_command(s), initial_vehicle(s, (0.0, 0.0, 0.0))
+
+
+def inputs(params: Params, scenario_or_name="target-seek", **scenario_fields):
+    """Per-tick inputs (targets, pitch references, noise) and the impulse of an experiment, for rollout."""
+    from .scenarios import flight_inputs, impulse
+
+    sc = scenario(scenario_or_name, **scenario_fields)
+    s = flight_setup(params)
+    return flight_inputs(s, sc), impulse(sc)
+

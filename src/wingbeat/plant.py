@@ -1,0 +1,209 @@
+"""The open plant: the vehicle, its sensors and its actuator limits, driven by any controller.
+
+:func:`rollout` is the one simulation loop.  Every control tick (``plant.dt``, 100 Hz in the
+paper) it measures the vehicle, asks the controller for a command, *enforces the actuator limits*
+on that command, and integrates the vehicle over the tick with the command held
+(``vehicle.multirate_step``: wing pitch by RK4 at the short step, the body by RK4 at the long one,
+the first-order actuator lags of Fig 12 solved exactly).  The flights of :mod:`wingbeat.scenarios`,
+the studies, the Gymnasium environments and the gradients all run on it.
+
+A controller is any pytree with two methods (docs/api.md, "Controllers"):
+
+- ``init(trim: Command, start) -> state``: the controller's state after hovering at ``start``
+  (world position [m], level, facing +x) holding the hover ``trim``;
+- ``step(state, measurement: Measurement, reference: Reference) -> (state, Command)``, called once
+  per tick; the command is held until the next tick.
+
+and optionally ``diagnostics(state) -> dict[str, array]``, recorded every tick.  Its fields (gains)
+are leaves, so ``jax.grad`` and ``jax.vmap`` reach them through ``rollout``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Any, NamedTuple
+
+import jax
+import jax.numpy as jnp
+from jax import lax
+
+from .body import euler_zxy, rotation_matrix
+from .controller import Measurement, Reference
+from .errors import InputError
+from .vehicle import Command, VehicleModel, VehicleState, flatten, multirate_step, unflatten
+
+CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
+
+
+class Limits(NamedTuple):
+    """What the actuators can do; the plant clips every command into these (Sections 6.1-6.3)."""
+
+    k_min: float     # joint stiffness [N m/rad]
+    k_max: float
+    psi0_max: float  # |set point| [rad]
+    beta_max: float  # |stroke bias| [rad]
+
+
+class Inputs(NamedTuple):
+    """Per control tick (leading axis): what the controller is asked and the noise it sees."""
+
+    target: jnp.ndarray     # (n, 3) [m]
+    pitch_ref: jnp.ndarray  # (n,) [rad]
+    noise: jnp.ndarray      # (n, 6): position [m], then (roll, pitch, yaw) [rad]
+
+
+class Impulse(NamedTuple):
+    """An external force and torque (body frame) held from ``start`` for ``duration`` (Section 7.5)."""
+
+    start: jnp.ndarray
+    duration: jnp.ndarray
+    force: jnp.ndarray   # (3,) [N]
+    torque: jnp.ndarray  # (3,) [N m]
+
+
+NO_IMPULSE = Impulse(jnp.zeros(()), jnp.zeros(()), jnp.zeros(3), jnp.zeros(3))
+
+
+@jax.tree_util.register_dataclass
+@dataclasses.dataclass(frozen=True)
+class Plant:
+    """The vehicle's parameters (a pytree: differentiable), its limits and its integrator steps."""
+
+    vehicle: VehicleModel
+    limits: Limits
+    dt: float               # control period [s]
+    crash_cos_tilt: float   # cos of the tilt beyond which a flight has crashed
+    steps_per_tick: int = dataclasses.field(metadata={"static": True})  # body steps per control tick
+    substeps: int = dataclasses.field(metadata={"static": True})        # wing steps per body step
+
+
+class FlightState(NamedTuple):
+    """Everything a flight carries from one tick to the next."""
+
+    vehicle: VehicleState
+    controller: Any
+    crash: jnp.ndarray  # CRASH_* code, sticky
+
+
+class Record(NamedTuple):
+    """One sample per control tick, taken when the command is issued (leading axis: ticks)."""
+
+    position: jnp.ndarray   # world [m]
+    velocity: jnp.ndarray   # world [m/s]
+    angles: jnp.ndarray     # roll, pitch, yaw [rad]
+    rates: jnp.ndarray      # body frame [rad/s]
+    beta: jnp.ndarray       # as applied (after the actuator lag) [rad]
+    k_rot: jnp.ndarray      # (2,) as applied [N m/rad]
+    psi_0: jnp.ndarray      # (2,) as applied [rad]
+    command_k_rot: jnp.ndarray  # as commanded, after the plant's limits
+    command_psi_0: jnp.ndarray
+    command_beta: jnp.ndarray
+    measured_position: jnp.ndarray
+    measured_angles: jnp.ndarray
+    crash: jnp.ndarray      # CRASH_* code, sticky
+    diagnostics: dict       # the controller's ``diagnostics(state)``, if it has one
+
+    def at(self, i) -> Record:
+        """One flight of a batched record (or one tick of a single one)."""
+        return jax.tree_util.tree_map(lambda a: a[i], self)
+
+    def numpy(self) -> Record:
+        import numpy as np
+
+        return jax.tree_util.tree_map(np.asarray, self)
+
+
+def clip_command(limits: Limits, cmd: Command) -> Command:
+    """The actuator limits: k_rot in [k_min, k_max], |psi_0| <= psi0_max, |beta| <= beta_max."""
+    return Command(jnp.clip(cmd.k_rot, limits.k_min, limits.k_max),
+                   jnp.clip(cmd.psi_0, -limits.psi0_max, limits.psi0_max),
+                   jnp.clip(cmd.beta, -limits.beta_max, limits.beta_max))
+
+
+def _checked_command(out) -> tuple[Any, Command]:
+    """A controller's step output as (state, Command), or one InputError saying what is wrong."""
+    if not (isinstance(out, tuple) and len(out) == 2):
+        raise InputError("controller: step must return (state, command), "
+                         f"got {type(out).__name__} of length {len(out) if isinstance(out, tuple) else '?'}")
+    state, cmd = out
+    try:
+        k_rot, psi_0, beta = cmd
+    except (TypeError, ValueError):
+        raise InputError("controller: the command must be Command(k_rot, psi_0, beta)") from None
+    shapes = tuple(jnp.shape(x) for x in (k_rot, psi_0, beta))
+    if shapes != ((2,), (2,), ()):
+        raise InputError(f"controller: the command needs k_rot (2,), psi_0 (2,) and beta () "
+                         f"(left, right wing; rad), got shapes {shapes}")
+    as_float = lambda x: jnp.asarray(x, float)  # noqa: E731
+    return state, Command(as_float(k_rot), as_float(psi_0), as_float(beta))
+
+
+def measure(state: VehicleState, noise, time) -> Measurement:
+    """What the controller sees: position and ZXY angles, each with its noise sample added."""
+    return Measurement(state.body.position + noise[:3], jnp.stack(euler_zxy(state.body.attitude)) + noise[3:],
+                       time)
+
+
+def _crash_code(plant: Plant, state: VehicleState):
+    finite = jnp.all(jnp.stack([jnp.all(jnp.isfinite(leaf)) for leaf in jax.tree_util.tree_leaves(state)]))
+    up = rotation_matrix(state.body.attitude)[2, 2]  # cos of the tilt of the body z axis
+    return jnp.where(~finite, CRASH_DIVERGED, jnp.where(up < plant.crash_cos_tilt, CRASH_TILT, CRASH_NONE))
+
+
+def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref, noise,
+         impulse: Impulse = NO_IMPULSE) -> tuple[FlightState, Record]:
+    """One control tick: measure, command, clip, integrate.  After a crash the state is frozen."""
+    h = plant.dt / plant.steps_per_tick
+    state, crash = flight.vehicle, flight.crash
+    m = measure(state, noise, index * plant.dt)
+    ctrl, cmd = _checked_command(controller.step(flight.controller, m, Reference(target, pitch_ref)))
+    cmd = clip_command(plant.limits, cmd)
+    t = index * plant.dt + jnp.arange(plant.steps_per_tick) * h
+    overlap = jnp.clip(jnp.minimum(t + h, impulse.start + impulse.duration)
+                       - jnp.maximum(t, impulse.start), 0.0, h) / h  # exact impulse per step
+
+    def substep(st, xs):
+        ti, push = xs
+        return multirate_step(plant.vehicle, ti, st, h, plant.substeps, cmd, tuple(push * impulse.force),
+                              tuple(push * impulse.torque)), None
+
+    new, _ = lax.scan(substep, flatten(state), (t, overlap))
+    new = unflatten(new)
+    b = state.body
+    diagnostics = controller.diagnostics(ctrl) if hasattr(controller, "diagnostics") else {}
+    rec = Record(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)), b.rates,
+                 state.beta, state.k_rot, state.psi_0, cmd.k_rot, cmd.psi_0, cmd.beta, m.position, m.angles, crash,
+                 diagnostics)
+    crash = jnp.where(crash == CRASH_NONE, _crash_code(plant, new), crash)
+    new = jax.tree_util.tree_map(lambda a, b_: jnp.where(crash == CRASH_NONE, a, b_), new, state)
+    return FlightState(new, ctrl, crash), rec
+
+
+def flight_state(controller, vehicle: VehicleState, trim: Command, position) -> FlightState:
+    """A flight hovering at ``position``: the vehicle state and the controller's own initial state."""
+    return FlightState(vehicle, controller.init(trim, jnp.asarray(position, float)), jnp.asarray(CRASH_NONE))
+
+
+def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
+            impulse: Impulse = NO_IMPULSE, checkpoint: bool = False) -> Record:
+    """Fly ``len(inputs.pitch_ref)`` control ticks from ``initial``; one Record per tick.
+
+    A pure function of arrays: ``jax.jit``, ``jax.vmap`` and ``jax.grad`` apply (with respect to the
+    plant's vehicle parameters, the controller's fields, the initial state and the inputs).
+    ``checkpoint`` recomputes each tick in the backward pass instead of storing its stages, which
+    trades about a third more time for far less memory in long reverse-mode gradients.
+    """
+    def body(flight, xs):
+        return tick(plant, controller, flight, *xs, impulse)
+
+    if checkpoint:
+        body = jax.checkpoint(body)
+    n = inputs.pitch_ref.shape[0]
+    xs = (jnp.arange(n, dtype=float), inputs.target, inputs.pitch_ref, inputs.noise)
+    _, records = lax.scan(body, initial, xs)
+    return records
+
+
+__all__ = ["Measurement", "Reference", "Limits", "Inputs", "Impulse", "NO_IMPULSE", "Plant", "FlightState",
+           "Record", "clip_command", "measure", "tick", "flight_state", "rollout", "CRASH_NONE", "CRASH_TILT",
+           "CRASH_DIVERGED"]
