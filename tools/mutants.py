@@ -62,8 +62,8 @@ MUTANTS = [
            "model.phi_0 * model.omega * jnp.sin(model.omega * t)", WING),
     Mutant("wing: step for one step per cycle more (off by one)", "wing.py", "h = 2 * jnp.pi / model.omega / steps",
            "h = 2 * jnp.pi / model.omega / (steps + 1)", WING),
-    Mutant("wing: stroke frequency in Hz as rad/s", "wing.py", "omega=2 * math.pi * params.stroke.frequency_hz",
-           "omega=math.pi * params.stroke.frequency_hz", WING),
+    Mutant("wing: stroke frequency in Hz as rad/s", "wing.py", 'omega=2 * math.pi * get("stroke.frequency_hz")',
+           'omega=math.pi * get("stroke.frequency_hz")', WING),
     # planform (Eqs 23-25, 27)
     Mutant("planform: Eq 23 with int c r", "planform.py", "translational=0.5 * m_12,",
            "translational=0.5 * planform.moment(1, 1),", ("tests/test_planform.py",)),

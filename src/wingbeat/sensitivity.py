@@ -79,7 +79,7 @@ def _sets(config: SensitivityConfig, index: int) -> tuple[str, ...]:
 
 def run_variant(config_json: str, index: int) -> dict[str, float]:
     """Trim and fly one variant; its outcomes (NaN where a time is never reached or it cannot hover)."""
-    from .scenarios import Record, fly_batch, make_scenario, summarize
+    from .scenarios import fly_batch, make_scenario, summarize
     from .study import _seed, _setup
 
     config = SensitivityConfig.model_validate_json(config_json)
@@ -93,7 +93,7 @@ def run_variant(config_json: str, index: int) -> dict[str, float]:
     scenarios += [make_scenario(name="target-seek", duration_s=config.duration_s, noise_pos_mm=NOISE[0],
                                 noise_ang_deg=NOISE[1], seed=_seed(config.seed, r)) for r in range(config.seeds)]
     rec = fly_batch(s, scenarios, split=False)
-    summaries = [summarize(s, sc, Record(*(a[j] for a in rec)), 0.0) for j, sc in enumerate(scenarios)]
+    summaries = [summarize(s, sc, rec.at(j), 0.0) for j, sc in enumerate(scenarios)]
     clean, blow, noisy = summaries[0], summaries[1], summaries[2:]
     for name in ("reorient_time_s", "arrival_time_s", "altitude_settled_s", "final_error_m"):
         out[name] = math.nan if clean[name] is None else clean[name]
