@@ -208,7 +208,9 @@ def sensitivity_table(ds: xr.Dataset, config: SensitivityConfig) -> str:
     lines.append("")
     lines.append(f"Each value scaled by {1 - config.change:g} and {1 + config.change:g} with the rest fixed; the vehicle is "
                  f"trimmed again for each.  7.4: share of {config.seeds} seeded 2 mm / 1 deg flights that arrive by "
-                 f"{config.duration_s:g} s [95 % Wilson interval].  '> {config.duration_s:g}': not reached by the end.")
+                 f"{config.duration_s:g} s [95 % Wilson interval].  '> {config.duration_s:g}': not reached by the end.  Not "
+                 "varied: the measurement window (a whole number of stroke cycles, 1) and the hover trim (solved, "
+                 "not chosen; it follows every variant).")
     return "\n".join(lines)
 
 
