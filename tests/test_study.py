@@ -95,6 +95,8 @@ def test_perturbation_study_draws_impulses_within_the_ranges(tmp_path):
     assert np.all((force >= 0.05) & (force <= 0.2)) and np.all(torque <= 0.01)
     assert len(set(np.round(force, 9))) == 4
     assert summary["overall"]["flights"] == 4 and (tmp_path / "success.png").is_file()
+    lo, hi = summary["overall"]["success_ci95"]  # 95 % Wilson interval: wide for 4 flights, around the rate
+    assert lo <= summary["overall"]["success_rate"] <= hi and hi - lo > 0.4
 
 
 @pytest.mark.parametrize("args, field", [
