@@ -33,8 +33,18 @@ def _fly(setup, **fields):
     return sc, rec, S.summarize(setup, sc, rec, wall)
 
 
-def test_hover_takeoff_climbs_one_metre_and_holds(setup):
-    sc, rec, summary = _fly(setup, name="hover-takeoff")
+@pytest.fixture(scope="module")
+def takeoff(setup):
+    return _fly(setup, name="hover-takeoff")
+
+
+@pytest.fixture(scope="module")
+def pitch_tracking(setup):
+    return _fly(setup, name="pitch-tracking")
+
+
+def test_hover_takeoff_climbs_one_metre_and_holds(setup, takeoff):
+    sc, rec, summary = takeoff
     t = S.times(setup, sc)
     late = t >= 4.0
     assert np.abs(rec.position[late, 2] - 1.0).max() < 0.01
@@ -48,8 +58,8 @@ def test_hover_takeoff_climbs_one_metre_and_holds(setup):
     assert np.all(np.abs(vz - 0.807) < 0.02) and np.all(vz < setup.controller.V_V)
 
 
-def test_pitch_tracking_follows_the_references_in_place(setup):
-    _, rec, summary = _fly(setup, name="pitch-tracking")
+def test_pitch_tracking_follows_the_references_in_place(pitch_tracking):
+    _, rec, summary = pitch_tracking
     assert summary["pitch_rms_error_deg"] < 0.66 * SIZE_MARGIN   # measured 0.66 deg
     assert summary["max_position_error_m"] < 0.014 * SIZE_MARGIN  # measured 1.4 cm
 
@@ -159,6 +169,15 @@ def test_pin_section_7_flights(section7):
         assert summary["arrival_time_s"] == pytest.approx(arrival, abs=1e-9)
         assert summary.get("reorient_time_s") == (None if reorient is None else pytest.approx(reorient, abs=1e-9))
         assert summary["max_abs_roll_deg"] == pytest.approx(roll, rel=PIN)
+
+
+def test_pin_section_7_takeoff_and_pitch_tracking(takeoff, pitch_tracking):
+    up, pitch = takeoff[2], pitch_tracking[2]
+    assert (up["altitude_settled_s"], up["arrival_time_s"]) == (pytest.approx(3.29, abs=1e-9), pytest.approx(2.28, abs=1e-9))
+    assert up["late_max_horizontal_drift_m"] == pytest.approx(0.0031326086416623563, rel=PIN)
+    assert up["max_abs_pitch_deg"] == pytest.approx(0.5938363273262092, rel=PIN)
+    assert pitch["pitch_rms_error_deg"] == pytest.approx(0.6589434045954581, rel=PIN)
+    assert pitch["max_position_error_m"] == pytest.approx(0.013764824644901532, rel=PIN)
 
 
 def test_step_halving_changes_a_flight_by_a_tenth_of_a_millimetre(setup):
