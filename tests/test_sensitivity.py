@@ -16,7 +16,7 @@ def test_each_variant_scales_one_value():
     k = labels.index("roll low-pass (Eq 38)")
     assert _sets(config, 1 + 2 * k) == ("controller.roll_filter_s=0.07500000000000001",)
     assert _sets(config, 2 + 2 * k) == ("controller.roll_filter_s=0.125",)
-    assert _sets(config, 1 + 2 * labels.index("|U_0|")) == ("body.U_0=-0.00435",)  # the magnitude, same side
+    assert _sets(config, 1 + 2 * labels.index("U_0 magnitude")) == ("body.U_0=-0.00435",)  # the magnitude, same side
 
 
 def test_the_presets_variant_flies_section_7():

@@ -26,7 +26,7 @@ from .results import write_json, write_netcdf, write_text
 VALUES = (  # (label, parameter): unprinted or chosen (docs/reproduction.md)
     ("b_psi (fitted)", "wing.b_psi"),
     ("J_psi", "wing.J_psi"),
-    ("|U_0|", "body.U_0"),
+    ("U_0 magnitude", "body.U_0"),
     ("k_unit", "controller.k_unit"),
     ("beta crossover", "controller.beta_crossover"),
     ("k_rot crossover", "controller.k_crossover"),
