@@ -253,7 +253,8 @@ def noise_section(out: Path, log=print) -> tuple[str, dict]:
               f"{arrival_text(at_paper)}; the paper says it \"can handle\" that much.")
     text = "\n".join(lines) + "\n\n" + answer + (
         f"\n\nSuccess rate [95 % Wilson interval], {config.runs} flights per cell, {config.duration_s:g} s each "
-        f"(the paper's), seed {config.seed}; files in `noise-study/` (per-cell times in summary.json).")
+        f"(the paper's), seed {config.seed}; without noise (0 / 0) the {config.runs} flights are one flight repeated, so its "
+        "interval means nothing.  Files in `noise-study/` (per-cell times in summary.json).")
     return text, at_paper
 
 
