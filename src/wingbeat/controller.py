@@ -117,7 +117,8 @@ class Diagnostics(NamedTuple):
 def initial_state(model: ControllerModel, position, beta_trim, k_trim, psi0_trim, samples: int) -> ControllerState:
     """A controller that has been hovering at ``position``: its integrators hold the hover trim."""
     def held(value, gain):
-        return jnp.asarray(value / gain if gain > 0 else 0.0, float)
+        safe = jnp.where(gain > 0, gain, 1.0)  # traceable: gains may be differentiated
+        return jnp.where(gain > 0, value / safe, 0.0).astype(float)
 
     position = jnp.asarray(position, float)
     return ControllerState(held(-beta_trim, model.pitch_Ki), jnp.asarray(True),

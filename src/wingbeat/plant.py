@@ -151,8 +151,10 @@ def _crash_code(plant: Plant, state: VehicleState):
 
 
 def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref, noise,
-         impulse: Impulse = NO_IMPULSE) -> tuple[FlightState, Record]:
-    """One control tick: measure, command, clip, integrate.  After a crash the state is frozen."""
+         impulse: Impulse = NO_IMPULSE, checkpoint: bool = False) -> tuple[FlightState, Record]:
+    """One control tick: measure, command, clip, integrate.  After a crash the state is frozen.
+
+    ``checkpoint`` keeps only each body step's state for reverse mode (see :func:`rollout`)."""
     h = plant.dt / plant.steps_per_tick
     state, crash = flight.vehicle, flight.crash
     m = measure(state, noise, index * plant.dt)
@@ -165,9 +167,9 @@ def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref
     def substep(st, xs):
         ti, push = xs
         return multirate_step(plant.vehicle, ti, st, h, plant.substeps, cmd, tuple(push * impulse.force),
-                              tuple(push * impulse.torque)), None
+                              tuple(push * impulse.torque), scan_substeps=checkpoint), None
 
-    new, _ = lax.scan(substep, flatten(state), (t, overlap))
+    new, _ = lax.scan(jax.checkpoint(substep) if checkpoint else substep, flatten(state), (t, overlap))
     new = unflatten(new)
     b = state.body
     diagnostics = controller.diagnostics(ctrl) if hasattr(controller, "diagnostics") else {}
@@ -190,14 +192,13 @@ def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
 
     A pure function of arrays: ``jax.jit``, ``jax.vmap`` and ``jax.grad`` apply (with respect to the
     plant's vehicle parameters, the controller's fields, the initial state and the inputs).
-    ``checkpoint`` recomputes each tick in the backward pass instead of storing its stages, which
-    trades about a third more time for far less memory in long reverse-mode gradients.
+    ``checkpoint`` is for reverse mode: the wing substeps run in a scan rather than unrolled, and only
+    the state at each body step is stored, the stages being recomputed in the backward pass.  Without
+    it every intermediate of the unrolled substeps becomes a stored residual, which XLA compiles very
+    slowly (minutes even for a 0.5 s flight).  The numbers agree with the unrolled ones to rounding.
     """
     def body(flight, xs):
-        return tick(plant, controller, flight, *xs, impulse)
-
-    if checkpoint:
-        body = jax.checkpoint(body)
+        return tick(plant, controller, flight, *xs, impulse, checkpoint)
     n = inputs.pitch_ref.shape[0]
     xs = (jnp.arange(n, dtype=float), inputs.target, inputs.pitch_ref, inputs.noise)
     _, records = lax.scan(body, initial, xs)

@@ -19,6 +19,7 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+from jax import lax
 
 from .aero import wing_forces_trig
 from .body import BodyModel, BodyState, body_model, newton_euler
@@ -198,7 +199,7 @@ def rk4_step(model: VehicleModel, t, s: Flat, h, cmd: Command, ext_force=(0.0,) 
 
 
 def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Command,
-                   ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3) -> Flat:
+                   ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3, scan_substeps: bool = False) -> Flat:
     """One body step h: the wing pitch in ``substeps`` (even) classical RK4 steps, then the body in one.
 
     The wings do not depend on the body, so they run first, at the short step their stiff pitch
@@ -206,6 +207,9 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     moment at the times its stages need (t, t + h/2, t + h), which fall on wing steps.  The body's
     fastest mode is its rotational damping, b_omega / J = 100 1/s.  The actuator lags, linear with
     the command held, are solved exactly: x(t + s) = x_c + (x(t) - x_c) exp(-rate s).
+
+    The wing substeps are unrolled (fastest to run); ``scan_substeps`` runs the same substep in a
+    ``lax.scan`` instead, a graph ``substeps`` times smaller, which reverse mode compiles far faster.
     """
     hw = h / substeps
     sides = (s.left, s.right)
@@ -220,23 +224,34 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
                          tuple(toward(w.psi_0, cmd.psi_0[i], model.psi0_rate) for i, w in enumerate(sides)),
                          beta, model.beta_rate * (cmd.beta - beta))
 
-    # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps: one actuator state each
-    acts = [actuators(j * 0.5 * hw) for j in range(2 * substeps + 1)]
+    def f(j, y, act):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
+        return pitch_and_wrench(model, t + j * 0.5 * hw, y, act)
 
-    def f(j, y):
-        return pitch_and_wrench(model, t + j * 0.5 * hw, y, acts[j])
+    def wing_step(i, pitch, acts):
+        """RK4 substep i from ``pitch``, with the actuator states at its start, middle and end."""
+        k1, wrench = f(2 * i, pitch, acts[0])
+        k2, _ = f(2 * i + 1, _axpy(0.5 * hw, k1, pitch), acts[1])
+        k3, _ = f(2 * i + 1, _axpy(0.5 * hw, k2, pitch), acts[1])
+        k4, _ = f(2 * i + 2, _axpy(hw, k3, pitch), acts[2])
+        return _rk4_combine(pitch, k1, k2, k3, k4, hw), wrench
 
-    pitch, wrenches = _pitch(s), []
-    for i in range(substeps):
-        k1, wrench = f(2 * i, pitch)
-        if i in (0, substeps // 2):
-            wrenches.append(wrench)
-        k2, _ = f(2 * i + 1, _axpy(0.5 * hw, k1, pitch))
-        k3, _ = f(2 * i + 1, _axpy(0.5 * hw, k2, pitch))
-        k4, _ = f(2 * i + 2, _axpy(hw, k3, pitch))
-        pitch = _rk4_combine(pitch, k1, k2, k3, k4, hw)
-    end = acts[-1]
-    wrenches.append(f(2 * substeps, pitch)[1])
+    pitch = _pitch(s)
+    if scan_substeps:
+        def scanned(p, i):
+            return wing_step(i, p, [actuators((2 * i + j) * 0.5 * hw) for j in range(3)])
+
+        pitch, starts = lax.scan(scanned, pitch, jnp.arange(substeps))
+        wrenches = [jax.tree_util.tree_map(lambda a, k=k: a[k], starts) for k in (0, substeps // 2)]
+        end = actuators(2 * substeps * 0.5 * hw)
+    else:
+        acts = [actuators(j * 0.5 * hw) for j in range(2 * substeps + 1)]  # one per stage point, computed once
+        wrenches = []
+        for i in range(substeps):
+            pitch, wrench = wing_step(i, pitch, acts[2 * i:2 * i + 3])
+            if i in (0, substeps // 2):
+                wrenches.append(wrench)
+        end = acts[-1]
+    wrenches.append(f(2 * substeps, pitch, end)[1])
 
     def body(b, wrench):
         return _body_derivative(model, b, wrench, ext_force, ext_torque)
