@@ -43,3 +43,8 @@ def __getattr__(name):
 
 def __dir__():
     return __all__
+
+
+from .gym_registration import when_gymnasium_loads as _when_gymnasium_loads  # noqa: E402
+
+_when_gymnasium_loads()
