@@ -174,7 +174,8 @@ class FlightEnv:
 
 
 def _spaces():
-    return (spaces.Box(-np.inf, np.inf, (OBS_SIZE,), np.float64), spaces.Box(-1.0, 1.0, (ACT_SIZE,), np.float32))
+    bound = 1e6  # finite, far beyond anything a flight inside its box shows
+    return (spaces.Box(-bound, bound, (OBS_SIZE,), np.float64), spaces.Box(-1.0, 1.0, (ACT_SIZE,), np.float32))
 
 
 def _seed_key(seed):

@@ -1,0 +1,75 @@
+"""The reinforcement-learning interface: Gymnasium's checker, reproducible seeds, the functional env."""
+
+import gymnasium as gym
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+
+import wingbeat  # noqa: F401  (registers the environments)
+from wingbeat.envs import FlightEnv
+
+
+@pytest.mark.parametrize("env_id", ["wingbeat/Hover-v0", "wingbeat/TargetSeek-v0"])
+def test_environments_pass_the_gymnasium_checker_and_replay_a_seed(env_id):
+    env = gym.make(env_id, duration_s=0.5)
+    check_env(env.unwrapped, skip_render_check=True)
+    episodes = []
+    for _ in range(2):
+        obs, _ = env.reset(seed=11)
+        steps = [obs]
+        for a in np.random.default_rng(0).uniform(-1, 1, (20, 5)):
+            steps.append(env.step(a)[0])
+        episodes.append(np.array(steps))
+    np.testing.assert_array_equal(episodes[0], episodes[1])
+    other, _ = env.reset(seed=12)
+    assert not np.array_equal(other, episodes[0][0])  # another seed, another start (or target)
+
+
+def test_episode_truncates_at_its_duration_and_terminates_when_it_leaves_the_box(params):
+    env = FlightEnv(params, "hover", duration_s=0.3, box_m=0.02, start_speed_mps=0.0, start_tilt_deg=0.0)
+    state, _ = env.reset(jax.random.PRNGKey(0))
+    step = jax.jit(env.step)
+    for i in range(env.max_ticks):
+        state, obs, reward, terminated, truncated = step(state, jnp.zeros(5))
+        if terminated or truncated:
+            break
+    assert bool(truncated) and not bool(terminated) and i == env.max_ticks - 1
+    assert float(reward) > 0.99  # trimmed hover, no kick: stays on the target
+    state, _ = env.reset(jax.random.PRNGKey(0))
+    up = jnp.array([-1.0, -1.0, 0.0, 0.0, 0.0])  # softest joints: most lift, climbs out of the 2 cm box
+    for _ in range(env.max_ticks):
+        state, obs, reward, terminated, truncated = step(state, up)
+        if terminated:
+            break
+    assert bool(terminated) and float(state.flight.vehicle.body.position[2]) > 0.02
+
+
+def test_actions_map_to_the_limits_around_the_trim(params):
+    env = FlightEnv(params, "hover")
+    lim = env.plant.limits
+    assert env.command(jnp.zeros(5)).k_rot.tolist() == env.trim.k_rot.tolist()
+    high, low = env.command(jnp.ones(5)), env.command(-jnp.ones(5))
+    assert high.k_rot.tolist() == pytest.approx([lim.k_max] * 2, rel=1e-12)
+    assert low.k_rot.tolist() == pytest.approx([lim.k_min] * 2, rel=1e-12)
+    assert float(high.beta) == pytest.approx(lim.beta_max) and float(low.beta) == pytest.approx(-lim.beta_max)
+
+
+def test_vector_env_steps_many_at_once_and_resets_the_finished_ones(params):
+    env = FlightEnv(params, "hover", duration_s=0.05)  # 5 ticks
+    keys = jax.random.split(jax.random.PRNGKey(3), 4)
+    state, obs = jax.vmap(env.reset)(keys)
+    step = jax.jit(env.vector_step)
+    single, _ = env.reset(keys[2])
+    single_obs = None
+    for i in range(5):
+        state, obs, reward, terminated, truncated = step(state, jnp.zeros((4, 5)))
+        single, single_obs, *_ = env.step(single, jnp.zeros(5))
+    assert bool(truncated.all())
+    np.testing.assert_allclose(obs[2], single_obs, rtol=1e-10, atol=1e-12)  # batched = one at a time
+    state, obs, reward, terminated, truncated = step(state, jnp.zeros((4, 5)))
+    assert state.tick.tolist() == [0] * 4 and not bool(truncated.any())  # reset on the step after the end
+    vec = gym.make_vec("wingbeat/Hover-v0", num_envs=3, vectorization_mode="vector_entry_point", duration_s=0.05)
+    obs, _ = vec.reset(seed=1)
+    assert obs.shape == (3, 15) and vec.step(np.zeros((3, 5)))[1].shape == (3,)
