@@ -86,7 +86,8 @@ def newton_euler(model: BodyModel, v, q, om, force, torque):
     p, r_, s_ = om
     jx, jy, jz = model.inertia
     gx, gy, gz = model.g * 2 * (x * z - w * y), model.g * 2 * (y * z + w * x), model.g * (1 - 2 * (x * x + y * y))
-    drag = model.b_v * jnp.sqrt(vx * vx + vy * vy + vz * vz) / model.mass
+    speed2 = vx * vx + vy * vy + vz * vz  # |v| below, with derivative 0 (not sqrt's NaN) at rest: the trim's jacfwd
+    drag = model.b_v * jnp.where(speed2 > 0, jnp.sqrt(jnp.where(speed2 > 0, speed2, 1.0)), 0.0) / model.mass
     v_dot = (force[0] / model.mass - drag * vx - gx - (r_ * vz - s_ * vy),
              force[1] / model.mass - drag * vy - gy - (s_ * vx - p * vz),
              force[2] / model.mass - drag * vz - gz - (p * vy - r_ * vx))

@@ -22,8 +22,8 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 from jax import lax
-from scipy.optimize import brentq, root
 
+from . import cache
 from .body import BodyState, euler_zxy, quaternion_zxy, rotation_matrix
 from .controller import (ControllerModel, ControllerState, Measurement, Reference, controller_model,
                          initial_state, samples_per_cycle, step as control_step)
@@ -31,7 +31,7 @@ from .errors import InputError
 from .params import Params
 from .vehicle import (Command, VehicleModel, VehicleState, flatten, mean_wrench_at_trim, multirate_step, unflatten,
                       vehicle_model)
-from .wing import cycle_history_jit, periodic_state_jit, stable_steps, wing_model
+from .wing import cycle_history, periodic_state, stable_steps
 
 CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
 
@@ -107,38 +107,33 @@ def open_loop(s: Setup, state: VehicleState, command: Command, cycles: int) -> t
     return _open_loop_jit(s.vehicle, state, command, s.controller.dt / s.steps_per_tick, n=n, substeps=s.substeps)
 
 
-def _wing_trim(params: Params, steps: int):
-    """Wings alone: the stiffness whose mean lift carries the weight, the bias that zeroes the mean pitch moment."""
-    c, n = params.controller, params.numerics
-    vm, wm = vehicle_model(params), wing_model(params)
+def _bracketed_newton(f, lo, hi, xtol, iters: int = 100):
+    """A root of the scalar ``f`` in [lo, hi], where f(lo) and f(hi) differ in sign.
 
-    def periodic(k):
-        return periodic_state_jit(wm, k, 0.0, steps=steps, max_cycles=n.max_cycles, tol=n.periodic_tol)
+    Newton steps with a forward-mode derivative; bisection whenever a step would leave the
+    bracket, which shrinks around the root at every evaluation."""
+    f_lo = f(lo)
 
-    def excess_lift(k):
-        return 2 * float(periodic(k).mean_lift) - params.weight
+    def cond(c):
+        _, _, _, dx, n = c
+        return (jnp.abs(dx) > xtol) & (n < iters)
 
-    lift_min, lift_max = excess_lift(c.k_max), excess_lift(c.k_min)
-    if not (lift_min <= 0 <= lift_max):
-        raise InputError(
-            f"controller: cannot hover: two wings lift {(lift_min + params.weight) / params.weight:.3f} to "
-            f"{(lift_max + params.weight) / params.weight:.3f} body weights over k_rot in "
-            f"[controller.k_min, controller.k_max] = [{c.k_min}, {c.k_max}]")
-    k_trim = brentq(excess_lift, c.k_min, c.k_max, xtol=1e-12, rtol=1e-12)
-    state = periodic(k_trim).state
-    _, phi, psi, _, f = cycle_history_jit(wm, k_trim, 0.0, state, steps=steps)
+    def body(c):
+        x, lo, hi, _, n = c
+        v, d = jax.jvp(f, (x,), (jnp.ones_like(x),))
+        below = jnp.sign(v) == jnp.sign(f_lo)
+        lo, hi = jnp.where(below, x, lo), jnp.where(below, hi, x)
+        step = x - v / d
+        new = jnp.where((step > lo) & (step < hi), step, 0.5 * (lo + hi))  # a NaN step bisects too
+        return new, lo, hi, new - x, n + 1
 
-    def pitch_moment(beta):
-        return float(mean_wrench_at_trim(vm, phi + beta, psi, f.lift, f.thrust)[1][1])
-
-    b_max = math.radians(c.beta_max_deg)
-    if pitch_moment(-b_max) * pitch_moment(b_max) > 0:
-        raise InputError(f"controller.beta_max_deg: no stroke bias within +-{c.beta_max_deg} deg trims the pitch moment")
-    return k_trim, brentq(pitch_moment, -b_max, b_max, xtol=1e-12), state
+    x0 = 0.5 * (lo + hi)
+    return lax.while_loop(cond, body, (x0, lo, hi, jnp.asarray(jnp.inf), 0))[0]
 
 
-def _periodic_hover(s: Setup, command: Command, wing_state, passes: int = 5):
-    """Periodic hovering at the origin under ``command``.
+def _periodic_hover(vm: VehicleModel, h, period, command: Command, wing_state, n: int, substeps: int,
+                    passes: int = 5):
+    """Periodic hovering at the origin under ``command``, ``n`` body steps ``h`` per stroke.
 
     The wing beat shakes the body at 25 Hz, so a body at rest at a stroke reversal would drift.
     Each pass runs one open-loop cycle and starts the next from where it ended, shifted so that the
@@ -146,13 +141,12 @@ def _periodic_hover(s: Setup, command: Command, wing_state, passes: int = 5):
     by themselves).  Returns the state and what still drifts over the last cycle: the mean world
     acceleration and the mean rates of (roll, pitch, yaw).
     """
-    q = jnp.array([1.0, 0.0, 0.0, 0.0])
-    body = BodyState(jnp.zeros(3), jnp.zeros(3), q, jnp.zeros(3))
+    body = BodyState(jnp.zeros(3), jnp.zeros(3), jnp.array([1.0, 0.0, 0.0, 0.0]), jnp.zeros(3))
     state = VehicleState(body, wing_state[0] * jnp.ones(2), wing_state[1] * jnp.ones(2), command.k_rot,
                          command.psi_0, command.beta)
-    period = s.samples * s.controller.dt
-    for _ in range(passes):
-        end, smp = open_loop(s, state, command, 1)
+
+    def one_pass(state, _):
+        end, smp = _open_loop(vm, state, command, h, n, substeps)
         rot = rotation_matrix(end.body.attitude)
         angles = jnp.stack(euler_zxy(end.body.attitude))
         drift = jnp.concatenate([(rot @ end.body.velocity - smp.velocity[0]) / period,
@@ -160,43 +154,138 @@ def _periodic_hover(s: Setup, command: Command, wing_state, passes: int = 5):
         q = quaternion_zxy(*(angles - smp.angles.mean(axis=0)))
         velocity = rotation_matrix(q).T @ (rot @ end.body.velocity - smp.velocity.mean(axis=0))
         body = BodyState(end.body.position - smp.position.mean(axis=0), velocity, q, end.body.rates)
-        state = end._replace(body=body)
-    return state, drift
+        return end._replace(body=body), drift
+
+    state, drifts = lax.scan(one_pass, state, None, length=passes)
+    return state, drifts[-1]
+
+
+TRIM_SCALE = jnp.array([1e-3, 1.0, 1.0])  # (k_rot, beta, psi_0) in units of similar size for the Newton steps
+TRIM_FD_STEP = 1e-7  # finite-difference step of the hover trim's Jacobian, in those units
+
+
+def _trim_command(x) -> Command:
+    k, beta, psi0 = x * TRIM_SCALE
+    return Command(k * jnp.ones(2), psi0 * jnp.ones(2), beta)
+
+
+def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period, *, wing_steps: int,
+                max_cycles: int, n: int, substeps: int) -> dict:
+    """The hover trim as one compiled solve: what :func:`hover_trim` checks and returns.
+
+    First the wings alone: the stiffness whose mean lift carries the weight, then the stroke bias
+    that zeroes the mean pitch moment (both by bracketed Newton).  From there, Newton on the whole
+    vehicle's mean heave, surge and pitch drift, whose 25 Hz shaking rectifies part of the large
+    in-stroke forces into the means (a finite-difference Jacobian: each step's error is about
+    1e-7 of the last one's).
+    """
+    wm = vm.wing
+
+    def periodic(k):
+        return periodic_state(wm, k, 0.0, steps=wing_steps, max_cycles=max_cycles, tol=tol)
+
+    def excess_lift(k):
+        return 2 * periodic(k).mean_lift - weight
+
+    k_wing = _bracketed_newton(excess_lift, k_min, k_max, xtol=1e-12 + 1e-12 * k_max)
+    wing_state = periodic(k_wing).state
+    _, phi, psi, _, f = cycle_history(wm, k_wing, 0.0, wing_state, steps=wing_steps)
+
+    def pitch_moment(beta):
+        return mean_wrench_at_trim(vm, phi + beta, psi, f.lift, f.thrust)[1][1]
+
+    beta_wing = _bracketed_newton(pitch_moment, -beta_max, beta_max, xtol=1e-12)
+
+    def hover(x):
+        state, drift = _periodic_hover(vm, h, period, _trim_command(x), wing_state, n, substeps)
+        return state, drift[jnp.array([2, 0, 4])]
+
+    def converged(x, dx):
+        return jnp.linalg.norm(dx) <= 1e-10 * jnp.linalg.norm(x)
+
+    def cond(c):
+        x, dx, _, _, i = c
+        return (i == 0) | ((i < 30) & ~converged(x, dx))
+
+    def newton(c):
+        # Take the last step, then evaluate there: the hovering state at the point returned comes
+        # from the loop, with no second copy of the integrator to compile.  The Jacobian is by
+        # forward differences, all four points in one vmap (jacfwd through the multirate
+        # integrator compiles ten times longer, over a minute).
+        x, dx, _, _, i = c
+        x = x + dx
+        states, r = jax.vmap(hover)(x + jnp.concatenate([jnp.zeros((1, 3)), TRIM_FD_STEP * jnp.eye(3)]))
+        dx = -jnp.linalg.solve(((r[1:] - r[0]) / TRIM_FD_STEP).T, r[0])
+        return x, dx, jax.tree_util.tree_map(lambda a: a[0], states), r[0], i + 1
+
+    x0 = jnp.stack([k_wing, beta_wing, jnp.zeros(())]) / TRIM_SCALE
+    blank = jax.tree_util.tree_map(lambda a: jnp.zeros(a.shape, a.dtype), jax.eval_shape(hover, x0))
+    x, dx, state, r, iterations = lax.while_loop(cond, newton, (x0, jnp.zeros(3), *blank, 0))
+    return {"x": x * TRIM_SCALE, "converged": converged(x, dx), "iterations": iterations, "state": state,
+            "residual": jnp.abs(r).max(), "lift_range": jnp.stack([excess_lift(k_max), excess_lift(k_min)]) + weight,
+            "moment_range": jnp.stack([pitch_moment(-beta_max), pitch_moment(beta_max)])}
+
+
+_solve_trim_jit = jax.jit(_solve_trim, static_argnames=("wing_steps", "max_cycles", "n", "substeps"))
+
+
+def solve_trim(s: Setup, params: Params) -> Trim:
+    """Stiffness, stroke bias and common set point with zero mean heave, surge and pitch acceleration
+    (computed: :func:`hover_trim` reads it from the cache when it can)."""
+    c, num = params.controller, params.numerics
+    beta_max = math.radians(c.beta_max_deg)
+    out = jax.device_get(_solve_trim_jit(
+        s.vehicle, params.weight, c.k_min, c.k_max, beta_max, num.periodic_tol, s.controller.dt / s.steps_per_tick,
+        s.samples * s.controller.dt, wing_steps=s.samples * s.steps_per_tick * s.substeps,
+        max_cycles=num.max_cycles, n=s.samples * s.steps_per_tick, substeps=s.substeps))
+    lift_min, lift_max = out["lift_range"] / params.weight
+    if not (lift_min <= 1 <= lift_max):
+        raise InputError(f"controller: cannot hover: two wings lift {lift_min:.3f} to {lift_max:.3f} body weights "
+                         f"over k_rot in [controller.k_min, controller.k_max] = [{c.k_min}, {c.k_max}]")
+    if out["moment_range"].prod() > 0:
+        raise InputError(f"controller.beta_max_deg: no stroke bias within +-{c.beta_max_deg} deg trims the pitch moment")
+    k, beta, psi0 = (float(v) for v in out["x"])
+    if not (out["converged"] and c.k_min <= k <= c.k_max and abs(beta) <= beta_max
+            and abs(psi0) <= math.radians(c.psi0_max_deg)):
+        raise InputError(f"controller: no hover trim within the actuator limits (found k_rot={k:.4g}, "
+                         f"beta={math.degrees(beta):.3g} deg, psi_0={math.degrees(psi0):.3g} deg"
+                         f"{'' if out['converged'] else ', Newton did not converge'})")
+    state = jax.tree_util.tree_map(jnp.asarray, out["state"])
+    return Trim(k, beta, psi0, state, float(out["residual"]))
+
+
+def _trim_json(t: Trim) -> dict:
+    state = t.state._replace(body=t.state.body._asdict())._asdict()
+    return {**t._asdict(), "state": jax.tree_util.tree_map(lambda a: np.asarray(a).tolist(), state)}
+
+
+def _trim_from_json(d: dict) -> Trim:
+    st = {k: jnp.asarray(v) for k, v in d["state"].items() if k != "body"}
+    body = BodyState(**{k: jnp.asarray(v) for k, v in d["state"]["body"].items()})
+    return Trim(float(d["k_rot"]), float(d["beta"]), float(d["psi_0"]), VehicleState(body, **st), float(d["residual"]))
 
 
 def hover_trim(s: Setup, params: Params) -> Trim:
-    """Stiffness, stroke bias and common set point with zero mean heave, surge and pitch acceleration.
+    """The hover trim of :func:`solve_trim`, solved once and then read from the on-disk cache.
 
-    Starts from the wings-alone trim and corrects it on the whole vehicle, whose 25 Hz shaking
-    rectifies part of the large in-stroke forces into the means (scipy ``root``).
-    """
-    steps = s.samples * s.steps_per_tick * s.substeps  # wing steps per stroke
-    k0, beta0, wing_state = _wing_trim(params, steps)
-    scale = np.array([1e-3, 1.0, 1.0])
-
-    def command(x):
-        k, beta, psi0 = x * scale
-        return Command(k * jnp.ones(2), psi0 * jnp.ones(2), jnp.asarray(beta))
-
-    def residual(x):
-        _, drift = _periodic_hover(s, command(x), wing_state)
-        return np.asarray(drift)[[2, 0, 4]]
-
-    sol = root(residual, np.array([k0, beta0, 0.0]) / scale, method="hybr", options={"xtol": 1e-10})
-    k, beta, psi0 = sol.x * scale
-    c = params.controller
-    if not (sol.success and c.k_min <= k <= c.k_max and abs(beta) <= math.radians(c.beta_max_deg)
-            and abs(psi0) <= math.radians(c.psi0_max_deg)):
-        raise InputError(f"controller: no hover trim within the actuator limits (found k_rot={k:.4g}, "
-                         f"beta={math.degrees(beta):.3g} deg, psi_0={math.degrees(psi0):.3g} deg: {sol.message})")
-    state, _ = _periodic_hover(s, command(sol.x), wing_state)
-    return Trim(float(k), float(beta), float(psi0), state, float(np.abs(residual(sol.x)).max()))
+    Keyed by every parameter and the integrator's step counts; a float survives JSON exactly."""
+    name = cache.key("hover-trim", params.model_dump(mode="json"), s.samples, s.steps_per_tick, s.substeps)
+    stored = cache.load("trim", name)
+    if stored is not None:
+        try:
+            return _trim_from_json(stored)
+        except (KeyError, TypeError, ValueError):
+            pass  # an entry of another layout: solve again and overwrite it
+    trim = solve_trim(s, params)
+    cache.store("trim", name, _trim_json(trim))
+    return trim
 
 
 def setup(params: Params, trimmed: bool = True) -> Setup:
-    """Models, step and hover trim for flights with these parameters (the trim takes about a second).
+    """Models, step and hover trim for flights with these parameters (the trim: see :func:`hover_trim`).
 
     ``trimmed=False`` skips the trim, for open-loop studies of a vehicle that cannot hover."""
+    cache.use_compilation_cache()
     vm = vehicle_model(params)
     samples = samples_per_cycle(params)
     steps_cycle = stable_steps(vm.wing, params.controller.k_max, params.numerics.flight_steps_per_cycle)

@@ -5,19 +5,19 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-import tempfile
+import secrets
 from pathlib import Path
-
-import xarray as xr
 
 
 @contextlib.contextmanager
 def atomic_path(path: Path):
-    """Yield a temporary path beside ``path``; rename it over ``path`` only if the block succeeds."""
+    """Yield a temporary path beside ``path``; rename it over ``path`` only if the block succeeds.
+
+    The file is created with mode 0666 less the user's umask, like any other file (not mkstemp's 0600)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
+    tmp = path.parent / f".{path.name}.{secrets.token_hex(8)}.tmp"
+    os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
     try:
         yield Path(tmp)
         os.replace(tmp, path)
@@ -26,7 +26,8 @@ def atomic_path(path: Path):
             os.unlink(tmp)
 
 
-def write_netcdf(ds: xr.Dataset, path: Path) -> Path:
+def write_netcdf(ds, path: Path) -> Path:
+    """An xarray Dataset as netCDF4."""
     with atomic_path(path) as tmp:
         ds.to_netcdf(tmp, format="NETCDF4")
     return Path(path)

@@ -1,0 +1,83 @@
+"""The on-disk cache: hover trims and JAX's compiled executables, reused by every later process.
+
+It lives in the user cache folder (platformdirs), or in ``$WINGBEAT_CACHE_DIR``; setting that to
+``off`` turns both caches off.  Deleting the folder changes no result, only the time: an entry
+that is missing, unreadable or from another version is recomputed.  Entries are keyed by a hash
+of everything they depend on and of the package version, and are written atomically.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+from . import __version__
+
+ENV = "WINGBEAT_CACHE_DIR"
+# JAX stores an executable only if compiling it took this long [s]: a flight's compile does, small ones don't
+COMPILE_TIME_MIN_S = 0.2
+
+
+def folder() -> Path | None:
+    """The cache folder, or None when ``$WINGBEAT_CACHE_DIR`` is ``off``."""
+    chosen = os.environ.get(ENV)
+    if chosen == "off":
+        return None
+    if chosen:
+        return Path(chosen)
+    import platformdirs
+
+    return Path(platformdirs.user_cache_dir("wingbeat"))
+
+
+def key(*parts) -> str:
+    """A hash of ``parts`` (JSON-serialisable) and of the package version."""
+    text = json.dumps([__version__, *parts], sort_keys=True, separators=(",", ":"))
+    return hashlib.sha256(text.encode()).hexdigest()[:32]
+
+
+def _entry(kind: str, name: str) -> Path | None:
+    root = folder()
+    return None if root is None else root / kind / f"{name}.json"
+
+
+def load(kind: str, name: str):
+    """The object stored under ``kind/name``, or None (no cache, no entry, or an unreadable one)."""
+    path = _entry(kind, name)
+    try:
+        return json.loads(path.read_text()) if path is not None else None
+    except (OSError, ValueError):
+        return None
+
+
+def store(kind: str, name: str, obj) -> None:
+    """Store ``obj`` (JSON) under ``kind/name``; a cache that cannot be written is skipped."""
+    from .results import write_json
+
+    path = _entry(kind, name)
+    if path is not None:
+        try:
+            write_json(obj, path)
+        except OSError:
+            pass
+
+
+_compile_cache_on = False
+
+
+def use_compilation_cache() -> None:
+    """Point JAX's persistent compilation cache at ``<cache folder>/jax`` (once per process).
+
+    A folder the user gave JAX itself (``JAX_COMPILATION_CACHE_DIR``) is kept."""
+    global _compile_cache_on
+    root = folder()
+    if _compile_cache_on or root is None or os.environ.get("JAX_COMPILATION_CACHE_DIR"):
+        return
+    import jax
+
+    jax.config.update("jax_compilation_cache_dir", str(root / "jax"))
+    jax.config.update("jax_persistent_cache_min_compile_time_secs", COMPILE_TIME_MIN_S)
+    jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
+    _compile_cache_on = True

@@ -1,0 +1,53 @@
+"""The on-disk cache: a second process reuses the hover trim; compilations per CLI command are counted."""
+
+import json
+import os
+import subprocess
+import sys
+
+import xarray as xr
+
+# One process runs the CLI's `forces`, then `fly`, counting every XLA compilation (those that JAX's
+# persistent cache answers too: the count does not depend on the cache) and every trim solve.
+SCRIPT = """
+import json, sys
+import jax
+from wingbeat import flight as F
+from wingbeat.cli import main
+from wingbeat.params import load_params
+
+compiles, solves = [], []
+jax.monitoring.register_event_duration_secs_listener(
+    lambda event, secs, **kw: compiles.append(event) if event == "/jax/core/compile/backend_compile_duration" else None)
+solve = F.solve_trim
+F.solve_trim = lambda *a: solves.append(1) or solve(*a)
+counts = {}
+for name, argv in (("forces", ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json"]),
+                   ("fly", ["fly", "hover-takeoff", "--duration", "0.2", "--out", sys.argv[1]])):
+    compiles.clear()
+    assert main(argv) == 0
+    counts[name] = len(compiles)
+trim = F._trim_json(F.setup(load_params()).trim)
+print(json.dumps({"compiles": counts, "solves": len(solves), "trim": trim}))
+"""
+
+
+def _run(cache, out):
+    env = {**os.environ, "WINGBEAT_CACHE_DIR": str(cache)}
+    done = subprocess.run([sys.executable, "-c", SCRIPT, str(out)], env=env, capture_output=True, text=True,
+                          timeout=600)
+    assert done.returncode == 0, done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_second_process_reuses_the_trim_and_compiles_as_few(tmp_path):
+    first = _run(tmp_path / "cache", tmp_path / "a")
+    assert first["solves"] == 1 and list((tmp_path / "cache" / "trim").glob("*.json"))
+    second = _run(tmp_path / "cache", tmp_path / "b")
+    assert second["solves"] == 0  # read from the cache
+    assert second["trim"] == first["trim"]  # every float, exactly
+    a, b = (xr.load_dataset(tmp_path / d / "trajectory.nc") for d in "ab")
+    xr.testing.assert_identical(a.drop_attrs(), b.drop_attrs())
+    # forces: its periodic solve and one eager op; fly: the trim solve, the flight and nine small
+    # eager ops (building the inputs and initial state), each compiled once
+    assert first["compiles"] == {"forces": 2, "fly": 11}
