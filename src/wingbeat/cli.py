@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 import json
+import math
 import os
+import shlex
 import sys
 from pathlib import Path
 from typing import Annotated, Optional
@@ -13,7 +15,7 @@ from typer.exceptions import TyperException
 
 from .errors import DivergenceError, InputError
 
-app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False,
+app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
                   help="Flapping-wing MAV simulator with tunable-impedance wing joints (Mahjoubi & Byl 2012).")
 plot_app = typer.Typer(no_args_is_help=True, help="Draw figures from result files.")
 app.add_typer(plot_app, name="plot")
@@ -54,9 +56,14 @@ def forces(
     as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
 ) -> None:
     """Periodic-steady-state cycle averages of one wing's lift and thrust."""
+    from .params import check_joint_setting
+
+    p = _params(preset, config, set_)
+    check_joint_setting(k_rot, psi0)
+    _warn_small_psi0([psi0])
     from .forcemap import point_forces
 
-    out = point_forces(_params(preset, config, set_), k_rot, psi0)
+    out = point_forces(p, k_rot, psi0)
     if as_json:
         typer.echo(json.dumps(out))
         return
@@ -79,16 +86,24 @@ def forcemap(
     """Cycle-averaged lift and thrust over a (k_rot, psi_0) grid, written as netCDF (Figs 9-10)."""
     import numpy as np
 
-    from .forcemap import force_map, parse_range
-    from .results import write_netcdf
+    from .params import check_set_point, check_stiffness
 
-    ks = parse_range(k_rot, "--k-rot")
+    ks, psis = parse_range(k_rot, "--k-rot"), parse_range(psi0, "--psi0")
     if log_k:
         if ks[0] <= 0:
             raise InputError("--k-rot: START must be > 0 with --log-k")
         ks = np.geomspace(ks[0], ks[-1], len(ks))
-    ds = force_map(_params(preset, config, set_), ks, parse_range(psi0, "--psi0"))
-    _writable(out)
+    for k in ks:
+        check_stiffness(float(k))
+    for value in psis:
+        check_set_point(float(value))
+    p = _params(preset, config, set_)
+    _writable(out)  # before the map is computed, not after
+    _warn_small_psi0(psis)
+    from .forcemap import force_map
+    from .results import write_netcdf
+
+    ds = force_map(p, ks, psis)
     write_netcdf(ds, out)
     typer.echo(f"wrote {out} ({ds.sizes['k_rot']} x {ds.sizes['psi0']} points, "
                f"{ds.attrs['steps_per_cycle']} RK4 steps per cycle)")
@@ -105,12 +120,12 @@ def plot_forcemap(
     out: Annotated[Optional[Path], typer.Option("--out", help="folder for the PNGs (default: beside FILE)")] = None,
 ) -> None:
     """Draw Figs 9 (maps) and 10 (cross-sections) from a force-map file."""
+    if not file.is_file():
+        raise InputError(f"FILE: no such file {str(file)!r}")
     import xarray as xr
 
     from .plots import forcemap_figures
 
-    if not file.is_file():
-        raise InputError(f"FILE: no such file {str(file)!r}")
     try:
         ds = xr.load_dataset(file)
     except Exception as exc:  # any unreadable file is the user's input problem
@@ -126,9 +141,9 @@ def plot_forcemap(
 def calibrate(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
               fit_j: Annotated[bool, typer.Option("--fit-J", help="fit J_psi too (it drifts to the quasi-static limit)")] = False) -> None:
     """Fit b_psi (and J_psi) to the paper's Section 4 numbers, other parameters as given."""
+    p = _params(preset, config, set_)
     from .calibrate import calibrate_section4
 
-    p = _params(preset, config, set_)
     try:
         cal = calibrate_section4(p, fit_J=fit_j)
     except ValueError as exc:
@@ -141,7 +156,7 @@ def calibrate(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_
 
 SCENARIO_OPTIONS = {"target_m": "--target", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang",
                     "seed": "--seed", "duration_s": "--duration", "name": "SCENARIO"}
-STUDY_OPTIONS = {"noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
+STUDY_OPTIONS = {"config_toml": "--config", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
                  "impulse_force_N": "--impulse-force", "impulse_torque_Nm": "--impulse-torque",
                  "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario"}
 
@@ -172,8 +187,7 @@ def fly(
     as_json: Annotated[bool, typer.Option("--json", help="print the summary as JSON")] = False,
 ) -> None:
     """Fly one of the paper's Section 7 experiments; exit status 3 if the vehicle crashed."""
-    from .flight import setup as flight_setup
-    from .scenarios import SCENARIOS, make_scenario, run_and_write
+    from .scenario_config import SCENARIOS, make_scenario
 
     if scenario not in SCENARIOS:
         raise InputError(f"SCENARIO: unknown scenario {scenario!r} (known: {', '.join(SCENARIOS)})")
@@ -184,6 +198,9 @@ def fly(
     sc = make_scenario(SCENARIO_OPTIONS, **fields)
     p = _params(preset, config, set_)
     _writable(out / "summary.json")
+    from .flight import setup as flight_setup
+    from .scenarios import run_and_write
+
     summary = run_and_write(p, flight_setup(p), sc, out)
     if as_json:
         typer.echo(json.dumps(summary))
@@ -207,16 +224,28 @@ ChunkOpt = Annotated[int, typer.Option("--chunk-size", help="flights per batch a
 DurationOpt = Annotated[float, typer.Option("--duration", help="simulated time per flight [s]")]
 
 
-def _run_study(out: Path, workers, scheduler, force, **fields) -> None:
+def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_file: Optional[Path],
+               **fields) -> None:
     from .study import make_config, run_study
 
     if workers is not None and workers < 1:
         raise InputError(f"--workers: need at least 1 worker (got {workers})")
     if workers and scheduler:
         raise InputError("--workers, --scheduler: give one or the other")
+    if config_file is not None:  # the file's text becomes part of the study: it resumes only with the same
+        if not config_file.is_file():
+            raise InputError(f"--config: no such file {str(config_file)!r}")
+        fields["config_toml"] = config_file.read_text()
     config = make_config(STUDY_OPTIONS, **fields)
-    summary = run_study(out, config, workers=workers, scheduler=scheduler, force=force,
-                        log=lambda m: typer.echo(m, err=True))
+    try:
+        summary = run_study(out, config, workers=workers, scheduler=scheduler, force=force,
+                            log=lambda m: typer.echo(m, err=True))
+    except KeyboardInterrupt:
+        safe = len(list((out / "chunks").glob("chunk-*.nc")))
+        again = shlex.join(["wingbeat", *(ctx.find_root().obj or {}).get("argv", sys.argv[1:])])
+        typer.echo(f"wingbeat: interrupted: {safe} of {config.chunks} chunks are safe in {out / 'chunks'}; "
+                   f"resume with: {again}", err=True)
+        raise typer.Exit(130) from None
     typer.echo(f"wrote {out}/results.nc, summary.json, success.png ({config.flights} flights)")
     for row in summary.get("pairs", [summary.get("overall")]):
         label = (f"noise {row['noise_pos_mm']:g} mm / {row['noise_ang_deg']:g} deg" if "noise_pos_mm" in row
@@ -228,17 +257,18 @@ def _run_study(out: Path, workers, scheduler, force, **fields) -> None:
 
 @study_app.command("noise")
 def study_noise(
+    ctx: typer.Context,
     noise_pos: Annotated[str, typer.Option("--noise-pos", help="position noise levels MM,MM,...")],
     noise_ang: Annotated[str, typer.Option("--noise-ang", help="angle noise levels DEG,DEG,...")],
     runs: RunsOpt, out: StudyOut, seed: SeedOpt = 0,
     scenario: Annotated[str, typer.Option("--scenario", help="flight experiment")] = "target-seek",
-    duration: DurationOpt = 6.0, preset: PresetOpt = "mahjoubi2012", set_: SetOpt = None,
+    duration: DurationOpt = 6.0, preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
     workers: WorkersOpt = None, scheduler: SchedulerOpt = None, force: ForceOpt = False, chunk_size: ChunkOpt = 32,
 ) -> None:
     """Success rate of seeded noisy flights over a grid of noise levels (Section 7.4 at scale)."""
     from .study import parse_levels
 
-    _run_study(out, workers, scheduler, force, kind="noise", scenario=scenario, runs=runs, seed=seed,
+    _run_study(ctx, out, workers, scheduler, force, config, kind="noise", scenario=scenario, runs=runs, seed=seed,
                duration_s=duration, noise_pos_mm=parse_levels(noise_pos, "--noise-pos"),
                noise_ang_deg=parse_levels(noise_ang, "--noise-ang"), preset=preset, sets=tuple(set_ or ()),
                chunk_size=chunk_size)
@@ -246,16 +276,17 @@ def study_noise(
 
 @study_app.command("perturbation")
 def study_perturbation(
+    ctx: typer.Context,
     impulse_force: Annotated[str, typer.Option("--impulse-force", help="force magnitude range MIN:MAX [N]")],
     impulse_torque: Annotated[str, typer.Option("--impulse-torque", help="torque magnitude range MIN:MAX [N m]")],
     runs: RunsOpt, out: StudyOut, seed: SeedOpt = 0, duration: DurationOpt = 6.0,
-    preset: PresetOpt = "mahjoubi2012", set_: SetOpt = None, workers: WorkersOpt = None,
+    preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None, workers: WorkersOpt = None,
     scheduler: SchedulerOpt = None, force: ForceOpt = False, chunk_size: ChunkOpt = 32,
 ) -> None:
     """Recovery from 7 ms impulses of random size and direction at t = 1 s (Section 7.5 at scale)."""
     from .study import parse_span
 
-    _run_study(out, workers, scheduler, force, kind="perturbation", scenario="perturbation", runs=runs, seed=seed,
+    _run_study(ctx, out, workers, scheduler, force, config, kind="perturbation", scenario="perturbation", runs=runs, seed=seed,
                duration_s=duration, impulse_force_N=parse_span(impulse_force, "--impulse-force"),
                impulse_torque_Nm=parse_span(impulse_torque, "--impulse-torque"), preset=preset,
                sets=tuple(set_ or ()), chunk_size=chunk_size)
@@ -264,10 +295,35 @@ def study_perturbation(
 @app.command()
 def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")] = Path("results")) -> None:
     """The paper reproduction: figures, force map and report.md under OUT."""
+    _writable(out / "report.md")
     from .reproduce import run
 
-    _writable(out / "report.md")
     run(out, log=lambda msg: typer.echo(msg, err=True))
+
+
+def parse_range(text: str, name: str):
+    """``START:STOP:N`` -> N evenly spaced values (inclusive), checked."""
+    import numpy as np
+
+    parts = text.split(":")
+    if len(parts) != 3:
+        raise InputError(f"{name}: expected START:STOP:N, got {text!r}")
+    try:
+        start, stop = float(parts[0]), float(parts[1])
+        n = int(parts[2])
+    except ValueError:
+        raise InputError(f"{name}: START and STOP must be numbers and N a whole number, got {text!r}") from None
+    if n < 1 or (n == 1 and start != stop):
+        raise InputError(f"{name}: N must be >= 2 (or 1 with START = STOP), got {n}")
+    return np.linspace(start, stop, n)
+
+
+def _warn_small_psi0(values) -> None:
+    """A set point is given in degrees: below 1 deg in magnitude, it was probably meant in radians."""
+    largest = max(abs(float(v)) for v in values)
+    if 0 < largest < 1:
+        typer.echo(f"wingbeat: warning: --psi0 is in degrees; {largest:g} deg is tiny (in radians that would be "
+                   f"{math.degrees(largest):.3g} deg)", err=True)
 
 
 def _writable(path: Path) -> None:
@@ -283,8 +339,9 @@ def _writable(path: Path) -> None:
 def main(argv: list[str] | None = None) -> int:
     """Entry point: run the app, turning input errors into one line and exit status 2."""
     command = typer.main.get_command(app)
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        code = command.main(args=argv, prog_name="wingbeat", standalone_mode=False)
+        code = command.main(args=argv, prog_name="wingbeat", standalone_mode=False, obj={"argv": argv})
     except typer.Exit as exc:
         return exc.exit_code
     except typer.Abort:

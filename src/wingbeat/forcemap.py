@@ -12,8 +12,8 @@ import numpy as np
 import xarray as xr
 from tqdm.auto import tqdm
 
-from . import __version__
-from .errors import DivergenceError, InputError
+from . import __version__, cache
+from .errors import DivergenceError
 from .params import Params, check_joint_setting, check_set_point, check_stiffness
 from .wing import cycle_history_jit, periodic_state_batch_jit, periodic_state_jit, stable_steps, wing_model
 
@@ -27,6 +27,7 @@ def _numerics(params: Params, model, k_max: float) -> dict:
 def _periodic(params: Params, k_rot: float, psi0_deg: float):
     """Checked joint setting -> (model, numerics, PeriodicState); a non-finite state is a divergence."""
     check_joint_setting(k_rot, psi0_deg)
+    cache.use_compilation_cache()
     model = wing_model(params)
     num = _numerics(params, model, k_rot)
     st = periodic_state_jit(model, k_rot, math.radians(psi0_deg), **num)
@@ -72,6 +73,7 @@ def force_map(params: Params, k_rot, psi0_deg, chunk_rows: int = 8, progress: bo
         check_stiffness(float(k))
     for p in psi0_deg:
         check_set_point(float(p))
+    cache.use_compilation_cache()
     model = wing_model(params)
     psi0 = jnp.radians(jnp.asarray(psi0_deg))
     num = _numerics(params, model, float(k_rot.max()))
@@ -133,18 +135,3 @@ def stroke_history(params: Params, k_rot: float, psi0_deg: float) -> xr.Dataset:
         coords={"t": ("t", np.asarray(t), {"units": "s", "long_name": "time in the periodic cycle"})},
         attrs={"k_rot": k_rot, "psi0_deg": psi0_deg},
     )
-
-
-def parse_range(text: str, name: str) -> np.ndarray:
-    """``START:STOP:N`` -> N evenly spaced values (inclusive), checked."""
-    parts = text.split(":")
-    if len(parts) != 3:
-        raise InputError(f"{name}: expected START:STOP:N, got {text!r}")
-    try:
-        start, stop = float(parts[0]), float(parts[1])
-        n = int(parts[2])
-    except ValueError:
-        raise InputError(f"{name}: START and STOP must be numbers and N a whole number, got {text!r}") from None
-    if n < 1 or (n == 1 and start != stop):
-        raise InputError(f"{name}: N must be >= 2 (or 1 with START = STOP), got {n}")
-    return np.linspace(start, stop, n)

@@ -290,16 +290,21 @@ def parse_sets(items: list[str]) -> dict[str, Any]:
 
 
 def load_params(
-    preset: str = DEFAULT_PRESET, config: str | Path | None = None, sets: list[str] | None = None
+    preset: str = DEFAULT_PRESET, config: str | Path | None = None, sets: list[str] | None = None,
+    config_text: str = "",
 ) -> Params:
-    """Preset, then the TOML file, then ``--set`` items: each later one wins."""
+    """Preset, then the TOML file (or ``config_text``, a file's contents), then ``--set`` items:
+    each later one wins."""
     data = preset_overrides(preset)
+    origin = "--config"
     if config is not None:
         path = Path(config)
         if not path.is_file():
             raise InputError(f"--config: no such file {str(path)!r}")
-        file_data = _read_toml(path.read_text(), f"--config {path}")
-        _check_known(file_data, f"--config {path}")
+        config_text, origin = path.read_text(), f"--config {path}"
+    if config_text:
+        file_data = _read_toml(config_text, origin)
+        _check_known(file_data, origin)
         data = _merge(data, file_data)
     if sets:
         data = _merge(data, parse_sets(sets))

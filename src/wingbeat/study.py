@@ -21,11 +21,10 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
-import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 from tqdm.auto import tqdm
 
-from . import __version__
+from . import __version__, cache
 from .errors import InputError, validated
 from .params import load_params
 from .results import write_json, write_netcdf
@@ -48,6 +47,7 @@ class StudyConfig(BaseModel):
     impulse_force_N: tuple[float, float] = (0.0, 0.0)
     impulse_torque_Nm: tuple[float, float] = (0.0, 0.0)
     preset: str = "mahjoubi2012"
+    config_toml: str = ""  # the text of a --config file
     sets: tuple[str, ...] = ()
     chunk_size: int = Field(32, ge=1, le=4096)
 
@@ -93,6 +93,11 @@ def _seed(*keys: int) -> int:
     return int(np.random.SeedSequence([int(k) for k in keys]).generate_state(1)[0])
 
 
+def _bits(value: float) -> int:
+    """A float's 64 bits as an integer seed key (-0.0 taken as 0.0)."""
+    return int(np.float64(value + 0.0).view(np.uint64))
+
+
 def _direction(rng) -> np.ndarray:
     v = rng.standard_normal(3)
     return v / np.linalg.norm(v)
@@ -102,16 +107,17 @@ def flight_table(config: StudyConfig) -> dict[str, np.ndarray]:
     """One row per flight: its index and what varies (noise levels and seed, or the impulse)."""
     rows = []
     if config.kind == "noise":
-        for j, (pos, ang) in enumerate(config.pairs):
+        for pos, ang in config.pairs:  # seeds from the pair's values, not its place: other levels change nothing
             for r in range(config.runs):
-                rows.append({"noise_pos_mm": pos, "noise_ang_deg": ang, "flight_seed": _seed(config.seed, j, r),
+                rows.append({"noise_pos_mm": pos, "noise_ang_deg": ang, "run": r,
+                             "flight_seed": _seed(config.seed, _bits(pos), _bits(ang), r),
                              "impulse_force": np.zeros(3), "impulse_torque": np.zeros(3)})
     else:
         for r in range(config.runs):
             rng = np.random.default_rng(_seed(config.seed, r))
             force = rng.uniform(*config.impulse_force_N) * _direction(rng)
             torque = rng.uniform(*config.impulse_torque_Nm) * _direction(rng)
-            rows.append({"noise_pos_mm": 0.0, "noise_ang_deg": 0.0, "flight_seed": _seed(config.seed, r),
+            rows.append({"noise_pos_mm": 0.0, "noise_ang_deg": 0.0, "run": r, "flight_seed": _seed(config.seed, r),
                          "impulse_force": force, "impulse_torque": torque})
     return {key: np.array([row[key] for row in rows]) for key in rows[0]}
 
@@ -126,12 +132,11 @@ def _scenario(config: StudyConfig, table, i: int):
 
 
 @lru_cache(maxsize=4)
-def _setup(preset: str, sets: tuple[str, ...]):
-    """Parameters and the trimmed flight setup, once per process (the trim takes a second or two)."""
+def _setup(preset: str, config_toml: str, sets: tuple[str, ...]):
+    """The trimmed flight setup, once per process (the trim itself is cached on disk, see flight.hover_trim)."""
     from .flight import setup
 
-    params = load_params(preset, None, list(sets))
-    return params, setup(params)
+    return setup(load_params(preset, None, list(sets), config_toml))
 
 
 FAULT_ONCE = "WINGBEAT_TEST_KILL_WORKER_ONCE"  # a marker path: the first chunk to see it kills its process
@@ -148,7 +153,7 @@ def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
         Path(marker).write_text(str(chunk))
         os._exit(1)
     config = StudyConfig.model_validate_json(config_json)
-    _, s = _setup(config.preset, config.sets)
+    s = _setup(config.preset, config.config_toml, config.sets)
     table = flight_table(config)
     first = chunk * config.chunk_size
     index = np.arange(first, min(first + config.chunk_size, config.flights))
@@ -172,6 +177,8 @@ def _chunk_path(folder: Path, chunk: int) -> Path:
 
 
 def _write_chunk(folder: Path, chunk: int, result: dict) -> None:
+    import xarray as xr
+
     ds = xr.Dataset({k: ("flight", v) for k, v in result.items() if k != "flight"},
                     coords={"flight": result["flight"]})
     ds["crashed"] = ds.crashed.astype("i1")
@@ -202,7 +209,7 @@ def prepare(folder: Path, config: StudyConfig, force: bool = False) -> list[int]
             shutil.rmtree(folder / "chunks", ignore_errors=True)
             for name in ("results.nc", "summary.json", "success.png"):
                 (folder / name).unlink(missing_ok=True)
-    params = load_params(config.preset, None, list(config.sets))  # validates preset and --set now
+    params = load_params(config.preset, None, list(config.sets), config.config_toml)  # validates them now
     record["parameters"] = params.model_dump(mode="json")
     write_json(record, stored)
     return [c for c in range(config.chunks) if not _chunk_path(folder, c).is_file()]
@@ -231,6 +238,8 @@ def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler
     config_json = config.model_dump_json()
     size = lambda c: min(config.chunk_size, config.flights - c * config.chunk_size)  # noqa: E731
     client, cluster = _client(workers, scheduler) if todo and (workers or scheduler) else (None, None)
+    if client is not None and cache.folder() is not None:
+        _setup(config.preset, config.config_toml, config.sets)  # trim here once: the workers read it from the cache
     bar = tqdm(total=config.flights, initial=config.flights - sum(size(c) for c in todo), unit="flight",
                disable=not progress, desc="flights")
     if client is not None:
@@ -258,17 +267,21 @@ def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler
 
 
 def finish(folder: Path, config: StudyConfig) -> dict:
+    import xarray as xr
+
     from .plots import study_figure
 
     parts = [xr.load_dataset(_chunk_path(folder, c)) for c in range(config.chunks)]
     ds = xr.concat(parts, dim="flight").sortby("flight")
     table = flight_table(config)
-    ds["noise_pos_mm"] = ("flight", table["noise_pos_mm"], {"units": "mm"})
-    ds["noise_ang_deg"] = ("flight", table["noise_ang_deg"], {"units": "deg"})
-    ds["seed"] = ("flight", table["flight_seed"].astype("u4"))
-    ds["impulse_force_N"] = (("flight", "axis"), table["impulse_force"], {"units": "N", "frame": "body"})
-    ds["impulse_torque_Nm"] = (("flight", "axis"), table["impulse_torque"], {"units": "N m", "frame": "body"})
-    ds = ds.assign_coords(axis=["x", "y", "z"])
+    # what varies are coordinates along `flight`: ds.sel(noise_pos_mm=2), ds.groupby("noise_ang_deg") work
+    ds = ds.assign_coords(
+        noise_pos_mm=("flight", table["noise_pos_mm"], {"units": "mm"}),
+        noise_ang_deg=("flight", table["noise_ang_deg"], {"units": "deg"}),
+        run=("flight", table["run"]), seed=("flight", table["flight_seed"].astype("u4")),
+        impulse_force_N=(("flight", "axis"), table["impulse_force"], {"units": "N", "frame": "body"}),
+        impulse_torque_Nm=(("flight", "axis"), table["impulse_torque"], {"units": "N m", "frame": "body"}),
+        axis=["x", "y", "z"])
     ds["success"] = (("flight",), (np.isfinite(ds.arrival_time_s.values) & (ds.crashed.values == 0)).astype("i1"))
     for name, unit in (("final_error_m", "m"), ("arrival_time_s", "s"), ("max_abs_roll_deg", "deg"),
                        ("max_abs_pitch_deg", "deg")):
