@@ -94,3 +94,78 @@ def test_results_get_the_users_umask(tmp_path):
     finally:
         os.umask(old)
     assert stat.S_IMODE((tmp_path / "x.json").stat().st_mode) == 0o644  # mkstemp made it 0600
+
+
+def _fake_chunks(monkeypatch, interrupt_at=None):
+    """Replace the flights of a study by numbers made from the flight index (no flying)."""
+    import wingbeat.study as st
+
+    def run_chunk(config_json, chunk):
+        if chunk == interrupt_at:
+            raise KeyboardInterrupt
+        config = st.StudyConfig.model_validate_json(config_json)
+        index = np.arange(chunk * config.chunk_size, min((chunk + 1) * config.chunk_size, config.flights))
+        return {"final_error_m": 0.01 * index, "arrival_time_s": 1.0 + index, "max_abs_roll_deg": 0.0 * index,
+                "max_abs_pitch_deg": 0.0 * index, "crashed": np.zeros(len(index), bool), "flight": index}
+
+    monkeypatch.setattr(st, "run_chunk", run_chunk)
+
+
+NOISE_STUDY = ["study", "noise", "--noise-pos", "0,2", "--noise-ang", "0,1,3", "--runs", "2", "--chunk-size", "4"]
+
+
+def test_ctrl_c_in_a_study_says_what_is_safe_and_how_to_resume(tmp_path, capsys, monkeypatch):
+    _fake_chunks(monkeypatch, interrupt_at=2)
+    argv = [*NOISE_STUDY, "--out", str(tmp_path / "s")]
+    assert main(argv) == 130
+    err = [line for line in capsys.readouterr().err.splitlines() if line.startswith("wingbeat")]
+    assert len(err) == 1 and "2 of 3 chunks are safe" in err[0]  # one line (besides the progress bar)
+    assert err[0].endswith("resume with: wingbeat " + " ".join(argv))
+    _fake_chunks(monkeypatch)
+    assert main(argv) == 0  # the command printed resumes
+    assert "resuming: 2 of 3 chunks" in capsys.readouterr().err
+
+
+def test_study_results_select_and_group_by_noise_level(tmp_path, monkeypatch):
+    import xarray as xr
+
+    _fake_chunks(monkeypatch)
+    assert main([*NOISE_STUDY, "--out", str(tmp_path)]) == 0
+    ds = xr.load_dataset(tmp_path / "results.nc")
+    assert ds.sel(noise_pos_mm=2.0).sizes["flight"] == 6
+    assert ds.sel(noise_pos_mm=2.0).sel(noise_ang_deg=3.0).run.values.tolist() == [0, 1]
+    assert list(ds.groupby("noise_ang_deg").groups) == [0.0, 1.0, 3.0]
+
+
+def test_a_study_takes_a_config_file(tmp_path, monkeypatch):
+    _fake_chunks(monkeypatch)
+    cfg = tmp_path / "heavy.toml"
+    cfg.write_text("[wing]\nJ_psi = 2e-9\n")
+    assert main([*NOISE_STUDY, "--config", str(cfg), "--out", str(tmp_path / "s")]) == 0
+    stored = json.loads((tmp_path / "s" / "study.json").read_text())
+    assert stored["parameters"]["wing"]["J_psi"] == 2e-9 and "J_psi = 2e-9" in stored["config"]["config_toml"]
+
+
+def test_a_pairs_flights_do_not_depend_on_the_other_levels():
+    from wingbeat.study import flight_table, make_config
+
+    def seeds(levels):
+        table = flight_table(make_config(kind="noise", scenario="target-seek", runs=3, seed=7,
+                                         noise_pos_mm=levels, noise_ang_deg=(1.0,)))
+        return table["flight_seed"][table["noise_pos_mm"] == 2.0].tolist()
+
+    assert seeds((2.0,)) == seeds((0.0, 1.0, 2.0)) == seeds((2.0, 5.0))
+    assert len(set(seeds((2.0,)))) == 3
+
+
+def test_flight_title_says_what_was_flown():
+    from wingbeat.plots import flight_title
+    from wingbeat.scenario_config import make_scenario
+
+    def title(**fields):
+        return flight_title(make_scenario(**fields).model_dump(mode="json"))
+
+    assert title(name="target-seek") == "target-seek to (1, 1, 1) m, no noise (as Figs 15-16)"
+    custom = title(name="target-seek", target_m=(2.0, -1.0, 0.5), noise_pos_mm=2.0, noise_ang_deg=1.0, seed=7)
+    assert custom == "target-seek to (2, -1, 0.5) m, noise 2 mm / 1 deg, seed 7"  # not the paper's figure
+    assert "Fig 17" in title(name="perturbation") and "0.2 N" in title(name="perturbation")

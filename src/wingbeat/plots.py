@@ -103,9 +103,28 @@ def forcemap_figures(ds: xr.Dataset, out_dir: Path, k_star: float = 1.4e-3) -> l
     return paths
 
 
-FLIGHT_TITLES = {"hover-takeoff": "Takeoff and hovering (Fig 13)", "pitch-tracking": "Pitch tracking (Fig 14)",
-                 "target-seek": "Three-dimensional target seeking (Figs 15-16)",
-                 "perturbation": "Perturbation recovery (Fig 17)"}
+PAPER_FIGURES = {"hover-takeoff": "Fig 13", "pitch-tracking": "Fig 14", "target-seek": "Figs 15-16",
+                 "perturbation": "Fig 17"}
+
+
+def flight_title(scenario: dict) -> str:
+    """What was flown: the experiment, its target or impulse, the noise and seed; the paper's
+    figure only when the scenario is the paper's own."""
+    from .scenario_config import Scenario
+
+    name = scenario["name"]
+    parts = [name]
+    if name in ("hover-takeoff", "target-seek"):
+        parts[0] += " to ({:g}, {:g}, {:g}) m".format(*scenario["target_m"])
+    if name == "perturbation":
+        parts.append(f"impulse {np.linalg.norm(scenario['impulse_force_N']):.3g} N, "
+                     f"{np.linalg.norm(scenario['impulse_torque_Nm']):.3g} N m at {scenario['event_time_s']:g} s")
+    noisy = scenario["noise_pos_mm"] or scenario["noise_ang_deg"]
+    parts.append(f"noise {scenario['noise_pos_mm']:g} mm / {scenario['noise_ang_deg']:g} deg, seed {scenario['seed']}"
+                 if noisy else "no noise")
+    paper = Scenario(name=name, duration_s=scenario["duration_s"]).model_dump(mode="json")
+    same = all(paper[k] == scenario[k] for k in paper if k != "seed" or noisy)
+    return ", ".join(parts) + (f" (as {PAPER_FIGURES[name]})" if same else "")
 
 
 def flight_figure(ds: xr.Dataset, path: Path, title: str | None = None) -> Path:
@@ -159,7 +178,7 @@ def flight_figure(ds: xr.Dataset, path: Path, title: str | None = None) -> Path:
             a.legend(fontsize=8, loc="best")
     for a in ax[6:]:
         a.set_xlabel("time [s]")
-    fig.suptitle(title or FLIGHT_TITLES.get(scenario, scenario))
+    fig.suptitle(title or flight_title(json.loads(ds.attrs["scenario"])))
     fig.tight_layout()
     return _save(fig, path)
 

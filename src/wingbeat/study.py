@@ -242,24 +242,26 @@ def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler
         _setup(config.preset, config.config_toml, config.sets)  # trim here once: the workers read it from the cache
     bar = tqdm(total=config.flights, initial=config.flights - sum(size(c) for c in todo), unit="flight",
                disable=not progress, desc="flights")
-    if client is not None:
-        from distributed import as_completed
+    try:
+        if client is not None:
+            from distributed import as_completed
 
-        try:
-            futures = {client.submit(run_chunk, config_json, c, retries=3, pure=False): c for c in todo}
-            for future in as_completed(futures):
-                c = futures[future]
-                _write_chunk(folder, c, future.result())
+            try:
+                futures = {client.submit(run_chunk, config_json, c, retries=3, pure=False): c for c in todo}
+                for future in as_completed(futures):
+                    c = futures[future]
+                    _write_chunk(folder, c, future.result())
+                    bar.update(size(c))
+            finally:
+                client.close()
+                if cluster is not None:
+                    cluster.close()
+        else:
+            for c in todo:
+                _write_chunk(folder, c, run_chunk(config_json, c))
                 bar.update(size(c))
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    else:
-        for c in todo:
-            _write_chunk(folder, c, run_chunk(config_json, c))
-            bar.update(size(c))
-    bar.close()
+    finally:  # also on Ctrl-C: the bar's line ends before anything else is printed
+        bar.close()
     return finish(folder, config)
 
 
