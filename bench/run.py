@@ -8,6 +8,10 @@ Flight: a 6 s target-seek flight after compilation (real-time factor), and 256 s
 noise batched with vmap, on one device and split over two CPU devices; the baseline is the same
 vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side
 (the coupled one, ``vehicle.derivative``).
+
+Whole processes: `wingbeat --help`, `params`, `forces --json`, `fly target-seek` (and with
+``--reproduce`` `wingbeat reproduce`) as a person at the keyboard runs them, with the cache folder
+cold and warm, against `python -c "import jax"`.  ``--processes`` runs only these.
 """
 
 from __future__ import annotations
@@ -19,7 +23,11 @@ os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=2")
 
 import math  # noqa: E402
 import platform  # noqa: E402
+import shutil  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np
 from scipy.integrate import solve_ivp  # noqa: E402
@@ -215,18 +223,66 @@ def bench_study(tmp):
         print(f"  {n:5d} flights, in-process      {seconds:8.2f} s   {n / seconds:7.1f} flights/s   "
               f"{seconds / n * 1e3:7.1f} ms per flight")
     seconds = study(1024, 128, "cluster-1024", workers=2)
-    print(f"   1024 flights, 2-worker cluster {seconds:7.2f} s   {1024 / seconds:7.1f} flights/s   "
-          "(includes starting the cluster and compiling on each worker)")
     (n1, t1), (n2, t2), (n3, t3) = rows
+    print(f"   1024 flights, 2-worker cluster {seconds:7.2f} s   {1024 / seconds:7.1f} flights/s   "
+          f"= {t3 / seconds:.0%} of in-process (target >= 80 %; includes starting the cluster; the workers "
+          "read the trim and the compiled batch from the warm cache)")
     print(f"  cost growth: 64 -> 1024 flights is {t3 / t2:.1f} x the time for 16 x the flights (linear: 16)")
 
 
+def _seconds(argv, env, repeats=1) -> float:
+    """Best wall time of a whole process (start, imports, work, exit)."""
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def bench_processes(tmp, reproduce: bool = False):
+    """What a person at the keyboard waits for: whole `wingbeat` processes, cache cold and warm,
+    against `python -c "import jax"` timed in the same run."""
+    wingbeat = [str(Path(sys.executable).with_name("wingbeat"))]
+    cache = os.path.join(tmp, "cache")
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}  # a user's shell: one CPU device
+    env["WINGBEAT_CACHE_DIR"] = cache
+    jax_import = _seconds([sys.executable, "-c", "import jax"], env, repeats=3)
+    print("whole processes (cold: empty cache folder; warm: the same command again)")
+    print(f"  baseline python -c 'import jax'            {jax_import:6.2f} s")
+    for label, argv, target in (("wingbeat --help", ["--help"], 0.4), ("wingbeat params", ["params"], 0.4)):
+        t = _seconds(wingbeat + argv, env, repeats=3)
+        print(f"  {label:<42} {t:6.2f} s   target < {target} s, goal < import jax: {'met' if t < jax_import else 'not met'}")
+    commands = [("forces --k-rot 1.4e-3 --psi0 -15 --json", ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json"],
+                 None, 1.5),
+                ("fly target-seek --out DIR (6 s flight)", ["fly", "target-seek", "--out", os.path.join(tmp, "fly")],
+                 8.0, 3.0)]
+    if reproduce:
+        commands.append(("reproduce --out DIR", ["reproduce", "--out", os.path.join(tmp, "results")], None, 60.0))
+    for label, argv, cold_target, warm_target in commands:
+        shutil.rmtree(cache, ignore_errors=True)
+        cold = _seconds(wingbeat + argv, env)
+        warm = _seconds(wingbeat + argv, env, repeats=1 if reproduce and argv[0] == "reproduce" else 2)
+        goal = f"target warm < {warm_target} s" + (f", cold < {cold_target} s" if cold_target else "")
+        print(f"  {label:<42} {cold:6.2f} s cold   {warm:6.2f} s warm   ({goal})")
+        if argv[0] == "fly":
+            print(f"  {'':<42} {6 / warm:6.1f} x real time end to end, warm (target >= 2)")
+
+
 if __name__ == "__main__":
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
-          f"{platform.python_version()}")
+    import argparse
     import tempfile
 
-    bench_force_map()
-    bench_flight()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--processes", action="store_true", help="only the whole-process timings")
+    parser.add_argument("--reproduce", action="store_true", help="also time `wingbeat reproduce`, cold and warm (minutes)")
+    args = parser.parse_args()
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
+          f"{platform.python_version()}")
     with tempfile.TemporaryDirectory() as tmp:
-        bench_study(tmp)
+        bench_processes(tmp, reproduce=args.reproduce)
+        if not args.processes:
+            os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
+            bench_force_map()
+            bench_flight()
+            bench_study(tmp)

@@ -20,7 +20,7 @@ TINY = dict(kind="noise", scenario="hover-takeoff", runs=2, seed=5, duration_s=1
 
 def _arrays(folder):
     ds = xr.load_dataset(folder / "results.nc")
-    return {name: ds[name].values for name in ds.data_vars}
+    return {name: ds[name].values for name in [*ds.data_vars, *ds.coords]}
 
 
 def test_local_dask_cluster_gives_the_in_process_results(tmp_path):

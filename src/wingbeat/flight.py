@@ -250,8 +250,7 @@ def solve_trim(s: Setup, params: Params) -> Trim:
         raise InputError(f"controller: no hover trim within the actuator limits (found k_rot={k:.4g}, "
                          f"beta={math.degrees(beta):.3g} deg, psi_0={math.degrees(psi0):.3g} deg"
                          f"{'' if out['converged'] else ', Newton did not converge'})")
-    state = jax.tree_util.tree_map(jnp.asarray, out["state"])
-    return Trim(k, beta, psi0, state, float(out["residual"]))
+    return Trim(k, beta, psi0, out["state"], float(out["residual"]))
 
 
 def _trim_json(t: Trim) -> dict:
@@ -260,8 +259,8 @@ def _trim_json(t: Trim) -> dict:
 
 
 def _trim_from_json(d: dict) -> Trim:
-    st = {k: jnp.asarray(v) for k, v in d["state"].items() if k != "body"}
-    body = BodyState(**{k: jnp.asarray(v) for k, v in d["state"]["body"].items()})
+    st = {k: np.asarray(v, float) for k, v in d["state"].items() if k != "body"}  # numpy, as device_get gives
+    body = BodyState(**{k: np.asarray(v, float) for k, v in d["state"]["body"].items()})
     return Trim(float(d["k_rot"]), float(d["beta"]), float(d["psi_0"]), VehicleState(body, **st), float(d["residual"]))
 
 

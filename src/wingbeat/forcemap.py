@@ -9,7 +9,6 @@ import math
 
 import jax.numpy as jnp
 import numpy as np
-import xarray as xr
 from tqdm.auto import tqdm
 
 from . import __version__, cache
@@ -57,7 +56,7 @@ def point_forces(params: Params, k_rot: float, psi0_deg: float) -> dict:
         "cycles": int(st.cycles),
         "steps_per_cycle": num["steps"],
         "periodicity_residual_rad": float(st.residual),
-        "periodic": bool(st.residual <= params.numerics.periodic_tol),
+        "periodic": float(st.residual) <= params.numerics.periodic_tol,
     }
 
 
@@ -67,6 +66,8 @@ def force_map(params: Params, k_rot, psi0_deg, chunk_rows: int = 8, progress: bo
     The grid is computed ``chunk_rows`` stiffness values at a time (one compiled shape, the last
     chunk padded) so that a progress bar can follow it.
     """
+    import xarray as xr
+
     k_rot = np.asarray(k_rot, dtype=float)
     psi0_deg = np.asarray(psi0_deg, dtype=float)
     for k in k_rot:
@@ -118,6 +119,8 @@ def force_map(params: Params, k_rot, psi0_deg, chunk_rows: int = 8, progress: bo
 
 def stroke_history(params: Params, k_rot: float, psi0_deg: float) -> xr.Dataset:
     """One periodic stroke cycle: stroke and pitch angles, normal/tangential and lift/thrust (Figs 6-8)."""
+    import xarray as xr
+
     model, num, st = _periodic(params, k_rot, psi0_deg)
     t, phi, psi, psi_dot, f = cycle_history_jit(model, k_rot, math.radians(psi0_deg), st.state, steps=num["steps"])
     w = params.weight
