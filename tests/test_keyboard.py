@@ -169,3 +169,34 @@ def test_flight_title_says_what_was_flown():
     custom = title(name="target-seek", target_m=(2.0, -1.0, 0.5), noise_pos_mm=2.0, noise_ang_deg=1.0, seed=7)
     assert custom == "target-seek to (2, -1, 0.5) m, noise 2 mm / 1 deg, seed 7"  # not the paper's figure
     assert "Fig 17" in title(name="perturbation") and "0.2 N" in title(name="perturbation")
+
+
+def test_animation_draws_the_wings_where_the_stroke_and_pitch_put_them(tmp_path, params):
+    import math
+
+    import xarray as xr
+    from PIL import Image
+
+    from wingbeat.animate import _vehicle, animate, wing_pitch
+    from wingbeat.forcemap import point_forces
+
+    # phi > 0 sweeps both wings forwards; the left wing is on +y; the chord hangs below the leading edge
+    _, wings = _vehicle(params, np.zeros(3), np.zeros(3), math.radians(30), (0.0, 0.0), 1.0)
+    left_tip, right_tip = wings[0, 1], wings[1, 1]
+    assert left_tip[0] > 0 and right_tip[0] > 0 and left_tip[1] > 0 > right_tip[1]
+    assert wings[0, 2, 2] < wings[0, 1, 2]
+    # the pitch comes from the periodic cycle of Eq 29 at that joint: within its extremes
+    psi = wing_pitch(params, np.array([1.4e-3]), np.radians([-15.0]), np.array([0.0]))[0]
+    forces = point_forces(params, 1.4e-3, -15.0)
+    assert math.radians(forces["psi_min_deg"]) - 1e-9 <= psi <= math.radians(forces["psi_max_deg"]) + 1e-9
+
+    n = 31  # 0.3 s at 100 Hz: 4 frames at 10 frames per second
+    t = np.arange(n) * 0.01
+    ds = xr.Dataset({"position": (("time", "axis"), np.c_[t, 0 * t, 0.5 * t]),
+                     "angles_deg": (("time", "angle"), np.zeros((n, 3))), "target": (("time", "axis"), np.ones((n, 3))),
+                     "beta_deg": ("time", np.full(n, 6.0)), "k_rot": (("time", "wing"), np.full((n, 2), 4e-3)),
+                     "psi0_deg": (("time", "wing"), np.zeros((n, 2)))}, coords={"time": t},
+                    attrs={"parameters": params.model_dump_json(), "scenario": '{"name": "target-seek"}'})
+    animate(ds, tmp_path / "flight.gif")
+    with Image.open(tmp_path / "flight.gif") as gif:
+        assert gif.n_frames == 4 and gif.info["duration"] == 100  # real time: 0.1 s per frame

@@ -185,6 +185,8 @@ def fly(
     duration: Annotated[float, typer.Option("--duration", help="simulated time [s]")] = 6.0,
     preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
     as_json: Annotated[bool, typer.Option("--json", help="print the summary as JSON")] = False,
+    animate: Annotated[bool, typer.Option("--animate", help="also write flight.gif, a 3-D view of the flight")] = False,
+    slow: Annotated[float, typer.Option("--slow", help="play the animation this many times slower than real time")] = 1.0,
 ) -> None:
     """Fly one of the paper's Section 7 experiments; exit status 3 if the vehicle crashed."""
     from .scenario_config import SCENARIOS, make_scenario
@@ -196,12 +198,20 @@ def fly(
     if (tgt := _target(target)) is not None:
         fields["target_m"] = tgt
     sc = make_scenario(SCENARIO_OPTIONS, **fields)
+    if not (math.isfinite(slow) and slow > 0):
+        raise InputError(f"--slow: must be > 0 (got {slow})")
     p = _params(preset, config, set_)
     _writable(out / "summary.json")
     from .flight import setup as flight_setup
     from .scenarios import run_and_write
 
     summary = run_and_write(p, flight_setup(p), sc, out)
+    if animate:
+        import xarray as xr
+
+        from .animate import animate as write_gif
+
+        write_gif(xr.load_dataset(out / "trajectory.nc"), out / "flight.gif", slow=slow)
     if as_json:
         typer.echo(json.dumps(summary))
     else:

@@ -16,7 +16,7 @@ def atomic_path(path: Path):
     The file is created with mode 0666 less the user's umask, like any other file (not mkstemp's 0600)."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.parent / f".{path.name}.{secrets.token_hex(8)}.tmp"
+    tmp = path.parent / f".{path.stem}.{secrets.token_hex(8)}.tmp{path.suffix}"  # the suffix tells writers the format
     os.close(os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666))
     try:
         yield Path(tmp)
