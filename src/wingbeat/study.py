@@ -245,8 +245,8 @@ def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler
     config_json = config.model_dump_json()
     size = lambda c: min(config.chunk_size, config.flights - c * config.chunk_size)  # noqa: E731
     client, cluster = _client(workers, scheduler) if todo and (workers or scheduler) else (None, None)
-    if client is not None and cache.folder() is not None:
-        _setup(config.preset, config.config_toml, config.sets)  # trim here once: the workers read it from the cache
+    if cluster is not None and cache.folder() is not None:  # local workers share this machine's cache:
+        _setup(config.preset, config.config_toml, config.sets)  # trim here once, and they read it from there
     bar = tqdm(total=config.flights, initial=config.flights - sum(size(c) for c in todo), unit="flight",
                disable=not progress, desc="flights")
     try:
