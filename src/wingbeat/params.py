@@ -294,21 +294,25 @@ def parse_sets(items: list[str]) -> dict[str, Any]:
 
 def load_params(
     preset: str = DEFAULT_PRESET, config: str | Path | None = None, sets: list[str] | None = None,
-    overrides: dict[str, Any] | None = None,
+    overrides: dict[str, Any] | None = None, config_text: str = "",
 ) -> Params:
-    """The validated parameters: the preset, then the TOML file, then ``--set`` items, then ``overrides``.
+    """The validated parameters: the preset, then the TOML file (or ``config_text``, a file's
+    contents), then ``--set`` items, then ``overrides``.
 
     Each later one wins.  ``overrides`` maps dotted names to values,
     ``{"wing.J_psi": 2e-9, "controller.rate_hz": 200}``; an unknown name or a value that breaks a
     rule is an InputError naming it.
     """
     data = preset_overrides(preset)
+    origin = "--config"
     if config is not None:
         path = Path(config)
         if not path.is_file():
             raise InputError(f"--config: no such file {str(path)!r}")
-        file_data = _read_toml(path.read_text(), f"--config {path}")
-        _check_known(file_data, f"--config {path}")
+        config_text, origin = path.read_text(), f"--config {path}"
+    if config_text:
+        file_data = _read_toml(config_text, origin)
+        _check_known(file_data, origin)
         data = _merge(data, file_data)
     if sets:
         data = _merge(data, parse_sets(sets))
