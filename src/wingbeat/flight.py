@@ -278,13 +278,13 @@ def step_sizes(s: Setup) -> dict:
 
 
 def hover_command(s: Setup) -> Command:
-    t = s.trim
-    return Command(t.k_rot * jnp.ones(2), t.psi_0 * jnp.ones(2), jnp.asarray(t.beta))
+    t = s.trim  # numpy: nothing to compile
+    return Command(np.full(2, t.k_rot), np.full(2, t.psi_0), np.asarray(t.beta))
 
 
 def initial_vehicle(s: Setup, start) -> VehicleState:
     """The trimmed vehicle hovering at ``start`` (world position [m]) facing +x."""
-    body = s.trim.state.body._replace(position=s.trim.state.body.position + jnp.asarray(start, float))
+    body = s.trim.state.body._replace(position=np.asarray(s.trim.state.body.position) + np.asarray(start, float))
     return s.trim.state._replace(body=body)
 
 

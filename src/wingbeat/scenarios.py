@@ -11,6 +11,7 @@ import math
 import time
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import xarray as xr
 
@@ -74,25 +75,24 @@ def paper_controller(setup: Setup) -> Mahjoubi2012:
     return Mahjoubi2012(setup.controller, setup.window)
 
 
-def _rollout_batch(plant_, controller, initial, inputs, impulse_):
-    return jax.vmap(rollout, in_axes=(None, None, 0, 0, 0))(plant_, controller, initial, inputs, impulse_)
+def _fly(plant_, controller, vehicle, trim, inputs, impulse_):
+    """A flight from the trimmed hover at the origin: the controller's initial state is compiled in."""
+    return rollout(plant_, controller, flight_state(controller, vehicle, trim, jnp.zeros(3)), inputs, impulse_)
 
 
-_rollout_jit = jax.jit(rollout)
-_rollout_batch_jit = jax.jit(_rollout_batch)
+_fly_jit = jax.jit(_fly)
+_fly_batch_jit = jax.jit(jax.vmap(_fly, in_axes=(None, None, None, None, 0, 0)))
 
 
-def initial_flight(setup: Setup, controller):
-    """The trimmed vehicle hovering at the origin, and the controller's state holding the trim."""
-    return flight_state(controller, initial_vehicle(setup, (0.0, 0.0, 0.0)), hover_command(setup), (0.0, 0.0, 0.0))
+def _start(setup: Setup):
+    return initial_vehicle(setup, (0.0, 0.0, 0.0)), hover_command(setup)
 
 
 def fly(setup: Setup, scenario: Scenario, controller=None) -> tuple[Record, float]:
     """One flight (compiled), by default under the paper's controller: its records (numpy) and wall time."""
     controller = paper_controller(setup) if controller is None else controller
     begin = time.perf_counter()
-    rec = _rollout_jit(plant(setup), controller, initial_flight(setup, controller), flight_inputs(setup, scenario),
-                       impulse(scenario))
+    rec = _fly_jit(plant(setup), controller, *_start(setup), flight_inputs(setup, scenario), impulse(scenario))
     rec = rec.numpy()
     return rec, time.perf_counter() - begin
 
@@ -109,13 +109,11 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
     controller = paper_controller(setup) if controller is None else controller
     n = len(scenarios)
     stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
-    batched = lambda tree: jax.tree_util.tree_map(lambda a: np.broadcast_to(a, (n, *np.shape(a))), tree)  # noqa: E731
-    args = (batched(initial_flight(setup, controller)), stack([flight_inputs(setup, sc) for sc in scenarios]),
-            stack([impulse(sc) for sc in scenarios]))
+    args = (stack([flight_inputs(setup, sc) for sc in scenarios]), stack([impulse(sc) for sc in scenarios]))
     devices = jax.devices()
     if split and len(devices) > 1 and n % len(devices) == 0:
         args = jax.device_put(args, NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights")))
-    return _rollout_batch_jit(plant(setup), controller, *args).numpy()
+    return _fly_batch_jit(plant(setup), controller, *_start(setup), *args).numpy()
 
 
 # --------------------------------------------------------------------------- summaries
