@@ -276,6 +276,82 @@ def bench_processes(tmp, reproduce: bool = False):
             print(f"  {'':<42} {6 / warm:6.1f} x real time end to end, warm (target >= 2)")
 
 
+def bench_gradient(seconds=2.0):
+    """jax.grad of a 2 s closed-loop flight's loss (paper controller gains and vehicle parameters),
+    against the same flight run forwards, both compiled in this run."""
+    import jax
+    import jax.numpy as jnp
+
+    import wingbeat
+
+    params = load_params()
+    plant, trim, vehicle = wingbeat.hover(params)
+    ctrl = wingbeat.get_controller("mahjoubi2012", params)
+    inputs, impulse = wingbeat.inputs(params, "hover-takeoff", duration_s=seconds)
+
+    def loss(ctrl, plant):
+        rec = wingbeat.rollout(plant, ctrl, wingbeat.flight_state(ctrl, vehicle, trim, jnp.zeros(3)), inputs, impulse,
+                               checkpoint=True)
+        return jnp.mean((rec.position[:, 2] - inputs.target[:, 2]) ** 2)
+
+    out = {}
+    for name, fn in (("forward", jax.jit(loss)), ("gradient", jax.jit(jax.grad(loss, argnums=(0, 1))))):
+        t = time.perf_counter()
+        jax.block_until_ready(fn(ctrl, plant))
+        compile_and_run = time.perf_counter() - t
+        out[name] = (compile_and_run, best_of(lambda: jax.block_until_ready(fn(ctrl, plant))))
+    print(f"gradient: jax.grad of a {seconds:g} s hover-takeoff loss w.r.t. every controller gain and vehicle parameter")
+    for name, (first, run) in out.items():
+        print(f"  {name:<9} first call {first:7.2f} s (compile + run), then {run * 1e3:8.1f} ms")
+    print(f"  gradient / forward run time: {out['gradient'][1] / out['forward'][1]:.1f} x")
+
+
+def bench_envs(n_vector=1024, steps=200):
+    """Environment steps per second: one Gymnasium env, and n_vector through the functional API,
+    against the compiled flight's own ticks per second (the same plant step, no env around it)."""
+    import gymnasium as gym
+    import jax
+    import jax.numpy as jnp
+
+    import wingbeat
+    from wingbeat.envs import FlightEnv
+
+    env = gym.make("wingbeat/Hover-v0", duration_s=600.0)
+    env.reset(seed=0)
+    action = np.zeros(5)
+    env.step(action)
+    t = time.perf_counter()
+    for _ in range(steps):
+        env.step(action)
+    single = steps / (time.perf_counter() - t)
+
+    functional = FlightEnv(load_params(), "hover", duration_s=600.0)
+    state, _ = jax.jit(jax.vmap(functional.reset))(jax.random.split(jax.random.PRNGKey(0), n_vector))
+    step = jax.jit(functional.vector_step)
+    actions = jnp.zeros((n_vector, 5))
+    state = jax.block_until_ready(step(state, actions)[0])
+
+    def run():
+        s = state
+        for _ in range(20):
+            s = step(s, actions)[0]
+        jax.block_until_ready(s)
+
+    vector = 20 * n_vector / best_of(run, repeats=2)
+    from wingbeat import scenarios as S
+    from wingbeat.flight import setup as flight_setup
+
+    s = flight_setup(load_params())
+    sc = S.make_scenario(name="target-seek")
+    S.fly(s, sc)
+    ticks = S.ticks(s, sc) / best_of(lambda: S.fly(s, sc))
+    print("environments: one step = one 100 Hz control tick")
+    print(f"  one Gymnasium env (gymnasium.make)   {single:10,.0f} steps/s  ({single / 100:.0f} x real time)")
+    print(f"  {n_vector} envs, functional vector_step {vector:10,.0f} steps/s")
+    print(f"  baseline: one compiled flight, no env {ticks:10,.0f} ticks/s")
+    print("  reference (not run here): RotorPy's batched quadrotor env, about 27,000 steps/s on one thread (DESIGN.md)")
+
+
 if __name__ == "__main__":
     import argparse
     import tempfile
@@ -292,4 +368,6 @@ if __name__ == "__main__":
             os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
             bench_force_map()
             bench_flight()
+            bench_gradient()
+            bench_envs()
             bench_study(tmp)

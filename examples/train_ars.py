@@ -64,3 +64,5 @@ if __name__ == "__main__":
     print(f"trained {ITERATIONS} iterations x {2 * DIRECTIONS} episodes of 3 s in {seconds:.1f} s")
     print(f"mean return over 8 new starts: trained {float(trained.mean()):.1f}, zero action {float(zero.mean()):.1f} "
           f"(at most {env.max_ticks}); crashed: {int(crashed.sum())} of 8")
+    print(f"hovered 3 s without crashing and beat the zero action: "
+          f"{bool(crashed.sum() == 0 and trained.mean() > zero.mean())}")

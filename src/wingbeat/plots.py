@@ -127,8 +127,10 @@ def flight_title(scenario: dict) -> str:
     return ", ".join(parts) + (f" (as {PAPER_FIGURES[name]})" if same else "")
 
 
-def flight_figure(ds: xr.Dataset, path: Path, title: str | None = None) -> Path:
-    """The eight panels (a-h) of the paper's Figs 13-17 from a trajectory.nc dataset."""
+def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
+    """The eight panels (a-h) of the paper's Figs 13-17 from a trajectory.nc dataset.
+
+    Written as PNG to ``path`` (returned); with no path, the open matplotlib Figure is returned."""
     import json
 
     scenario = json.loads(ds.attrs["scenario"])["name"]
@@ -180,7 +182,7 @@ def flight_figure(ds: xr.Dataset, path: Path, title: str | None = None) -> Path:
         a.set_xlabel("time [s]")
     fig.suptitle(title or flight_title(json.loads(ds.attrs["scenario"])))
     fig.tight_layout()
-    return _save(fig, path)
+    return fig if path is None else _save(fig, path)
 
 
 def study_figure(ds: xr.Dataset, summary: dict, kind: str, path: Path) -> Path:

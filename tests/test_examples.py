@@ -1,0 +1,32 @@
+"""Every example in examples/ runs, as a user would run it, in a fresh folder."""
+
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+EXAMPLES = Path(__file__).parent.parent / "examples"
+EXPECT = {  # a line each example must print: what it shows
+    "forces.py": "d lift / d k_rot",
+    "fly_target_seek.py": "arrived at",
+    "batch_flights.py": "distance from the target after 4 s",
+    "pd_controller.py": "crashed: False",
+    "tune_lift_gains.py": "altitude settled",
+    "gym_hover.py": "rewards after one step",
+    "train_ars.py": "beat the zero action: True",
+}
+
+
+def test_every_example_is_listed():
+    assert sorted(EXPECT) == sorted(p.name for p in EXAMPLES.glob("*.py"))
+
+
+@pytest.mark.parametrize("name", sorted(EXPECT))
+def test_example_runs(name, tmp_path):
+    env = {**os.environ, "PYTHONPATH": str(EXAMPLES), "MPLBACKEND": "Agg"}
+    out = subprocess.run([sys.executable, str(EXAMPLES / name)], cwd=tmp_path, env=env, capture_output=True,
+                         text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-2000:]
+    assert EXPECT[name] in out.stdout
