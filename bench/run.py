@@ -8,6 +8,10 @@ Flight: a 6 s target-seek flight after compilation (real-time factor), and 256 s
 noise batched with vmap, on one device and split over two CPU devices; the baseline is the same
 vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side
 (the coupled one, ``vehicle.derivative``).
+
+Whole processes: `wingbeat --help`, `params`, `forces --json`, `fly target-seek` (and with
+``--reproduce`` `wingbeat reproduce`) as a person at the keyboard runs them, with the cache folder
+cold and warm, against `python -c "import jax"`.  ``--processes`` runs only these.
 """
 
 from __future__ import annotations
@@ -19,7 +23,11 @@ os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=2")
 
 import math  # noqa: E402
 import platform  # noqa: E402
+import shutil  # noqa: E402
+import subprocess  # noqa: E402
+import sys  # noqa: E402
 import time  # noqa: E402
+from pathlib import Path  # noqa: E402
 
 import numpy as np
 from scipy.integrate import solve_ivp  # noqa: E402
@@ -214,19 +222,152 @@ def bench_study(tmp):
         rows.append((n, seconds))
         print(f"  {n:5d} flights, in-process      {seconds:8.2f} s   {n / seconds:7.1f} flights/s   "
               f"{seconds / n * 1e3:7.1f} ms per flight")
+    (n1, t1), (n2, t2), (n3, t3) = rows
     seconds = study(1024, 128, "cluster-1024", workers=2)
     print(f"   1024 flights, 2-worker cluster {seconds:7.2f} s   {1024 / seconds:7.1f} flights/s   "
-          "(includes starting the cluster and compiling on each worker)")
-    (n1, t1), (n2, t2), (n3, t3) = rows
+          f"= {t3 / seconds:.0%} of in-process (starting the cluster, each worker importing and reading the "
+          "trim and the compiled batch from the cache)")
+    from distributed import LocalCluster
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
+        study(256, 128, "cluster-warm-up", scheduler=cluster.scheduler_address)  # one chunk or more on each worker
+        seconds = study(1024, 128, "cluster-warm", scheduler=cluster.scheduler_address)
+    print(f"   1024 flights, 2 warm workers   {seconds:7.2f} s   {1024 / seconds:7.1f} flights/s   "
+          f"= {t3 / seconds:.0%} of in-process (target >= 80 %)")
     print(f"  cost growth: 64 -> 1024 flights is {t3 / t2:.1f} x the time for 16 x the flights (linear: 16)")
 
 
+def _seconds(argv, env, repeats=1) -> float:
+    """Best wall time of a whole process (start, imports, work, exit)."""
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+        times.append(time.perf_counter() - t)
+    return min(times)
+
+
+def bench_processes(tmp, reproduce: bool = False):
+    """What a person at the keyboard waits for: whole `wingbeat` processes, cache cold and warm,
+    against `python -c "import jax"` timed in the same run."""
+    wingbeat = [str(Path(sys.executable).with_name("wingbeat"))]
+    cache = os.path.join(tmp, "cache")
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}  # a user's shell: one CPU device
+    env["WINGBEAT_CACHE_DIR"] = cache
+    jax_import = _seconds([sys.executable, "-c", "import jax"], env, repeats=3)
+    print("whole processes (cold: empty cache folder; warm: the same command again)")
+    print(f"  baseline python -c 'import jax'            {jax_import:6.2f} s")
+    for label, argv, target in (("wingbeat --help", ["--help"], 0.4), ("wingbeat params", ["params"], 0.4)):
+        t = _seconds(wingbeat + argv, env, repeats=3)
+        print(f"  {label:<42} {t:6.2f} s   target < {target} s, goal < import jax: {'met' if t < jax_import else 'not met'}")
+    commands = [("forces --k-rot 1.4e-3 --psi0 -15 --json", ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json"],
+                 None, 1.5),
+                ("fly target-seek --out DIR (6 s flight)", ["fly", "target-seek", "--out", os.path.join(tmp, "fly")],
+                 8.0, 3.0)]
+    if reproduce:
+        commands.append(("reproduce --out DIR", ["reproduce", "--out", os.path.join(tmp, "results")], None, 60.0))
+    for label, argv, cold_target, warm_target in commands:
+        shutil.rmtree(cache, ignore_errors=True)
+        cold = _seconds(wingbeat + argv, env)
+        warm = _seconds(wingbeat + argv, env, repeats=1 if reproduce and argv[0] == "reproduce" else 2)
+        goal = f"target warm < {warm_target} s" + (f", cold < {cold_target} s" if cold_target else "")
+        print(f"  {label:<42} {cold:6.2f} s cold   {warm:6.2f} s warm   ({goal})")
+        if argv[0] == "fly":
+            print(f"  {'':<42} {6 / warm:6.1f} x real time end to end, warm (target >= 2)")
+
+
+def bench_gradient(seconds=2.0):
+    """jax.grad of a 2 s closed-loop flight's loss (paper controller gains and vehicle parameters),
+    against the same flight run forwards, both compiled in this run."""
+    import jax
+    import jax.numpy as jnp
+
+    import wingbeat
+
+    params = load_params()
+    plant, trim, vehicle = wingbeat.hover(params)
+    ctrl = wingbeat.get_controller("mahjoubi2012", params)
+    inputs, impulse = wingbeat.inputs(params, "hover-takeoff", duration_s=seconds)
+
+    def loss(ctrl, plant):
+        rec = wingbeat.rollout(plant, ctrl, wingbeat.flight_state(ctrl, vehicle, trim, jnp.zeros(3)), inputs, impulse,
+                               checkpoint=True)
+        return jnp.mean((rec.position[:, 2] - inputs.target[:, 2]) ** 2)
+
+    out = {}
+    for name, fn in (("forward", jax.jit(loss)), ("gradient", jax.jit(jax.grad(loss, argnums=(0, 1))))):
+        t = time.perf_counter()
+        jax.block_until_ready(fn(ctrl, plant))
+        compile_and_run = time.perf_counter() - t
+        out[name] = (compile_and_run, best_of(lambda: jax.block_until_ready(fn(ctrl, plant))))
+    print(f"gradient: jax.grad of a {seconds:g} s hover-takeoff loss w.r.t. every controller gain and vehicle parameter")
+    for name, (first, run) in out.items():
+        print(f"  {name:<9} first call {first:7.2f} s (compile + run), then {run * 1e3:8.1f} ms")
+    print(f"  gradient / forward run time: {out['gradient'][1] / out['forward'][1]:.1f} x")
+
+
+def bench_envs(n_vector=1024, steps=200):
+    """Environment steps per second: one Gymnasium env, and n_vector through the functional API,
+    against the compiled flight's own ticks per second (the same plant step, no env around it)."""
+    import gymnasium as gym
+    import jax
+    import jax.numpy as jnp
+
+    import wingbeat
+    from wingbeat.envs import FlightEnv
+
+    env = gym.make("wingbeat/Hover-v0", duration_s=600.0)
+    env.reset(seed=0)
+    action = np.zeros(5)
+    env.step(action)
+    t = time.perf_counter()
+    for _ in range(steps):
+        env.step(action)
+    single = steps / (time.perf_counter() - t)
+
+    functional = FlightEnv(load_params(), "hover", duration_s=600.0)
+    state, _ = jax.jit(jax.vmap(functional.reset))(jax.random.split(jax.random.PRNGKey(0), n_vector))
+    step = jax.jit(functional.vector_step)
+    actions = jnp.zeros((n_vector, 5))
+    state = jax.block_until_ready(step(state, actions)[0])
+
+    def run():
+        s = state
+        for _ in range(20):
+            s = step(s, actions)[0]
+        jax.block_until_ready(s)
+
+    vector = 20 * n_vector / best_of(run, repeats=2)
+    from wingbeat import scenarios as S
+    from wingbeat.flight import setup as flight_setup
+
+    s = flight_setup(load_params())
+    sc = S.make_scenario(name="target-seek")
+    S.fly(s, sc)
+    ticks = S.ticks(s, sc) / best_of(lambda: S.fly(s, sc))
+    print("environments: one step = one 100 Hz control tick")
+    print(f"  one Gymnasium env (gymnasium.make)   {single:10,.0f} steps/s  ({single / 100:.0f} x real time)")
+    print(f"  {n_vector} envs, functional vector_step {vector:10,.0f} steps/s")
+    print(f"  baseline: one compiled flight, no env {ticks:10,.0f} ticks/s")
+    print("  reference (not run here): RotorPy's batched quadrotor env, about 27,000 steps/s on one thread (DESIGN.md)")
+
+
 if __name__ == "__main__":
-    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
-          f"{platform.python_version()}")
+    import argparse
     import tempfile
 
-    bench_force_map()
-    bench_flight()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--processes", action="store_true", help="only the whole-process timings")
+    parser.add_argument("--reproduce", action="store_true", help="also time `wingbeat reproduce`, cold and warm (minutes)")
+    args = parser.parse_args()
+    print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
+          f"{platform.python_version()}")
     with tempfile.TemporaryDirectory() as tmp:
-        bench_study(tmp)
+        bench_processes(tmp, reproduce=args.reproduce)
+        if not args.processes:
+            os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
+            bench_force_map()
+            bench_flight()
+            bench_gradient()
+            bench_envs()
+            bench_study(tmp)

@@ -82,7 +82,8 @@ MUTANTS = [
            "model.g * (1 - 2 * (x * x + z * z))", BODY),
     Mutant("body: quaternion kinematics sign", "body.py", "0.5 * (w * r_ - x * s_ + z * p)", "0.5 * (w * r_ + x * s_ + z * p)",
            BODY),
-    Mutant("body: linear instead of quadratic drag", "body.py", "drag = model.b_v * jnp.sqrt(vx * vx + vy * vy + vz * vz) / model.mass",
+    Mutant("body: linear instead of quadratic drag", "body.py",
+           "drag = model.b_v * jnp.where(speed2 > 0, jnp.sqrt(jnp.where(speed2 > 0, speed2, 1.0)), 0.0) / model.mass",
            "drag = model.b_v / model.mass", BODY),
     Mutant("body: yaw sign in the ZXY angles", "body.py", "yaw = jnp.arctan2(-r[0, 1], r[1, 1])",
            "yaw = jnp.arctan2(r[0, 1], r[1, 1])", BODY),
@@ -164,7 +165,8 @@ def main(argv: list[str]) -> int:
         shutil.copytree(ROOT / "src", tree / "src", ignore=shutil.ignore_patterns("__pycache__", "*.egg-info"))
         shutil.copytree(ROOT / "tests", tree / "tests", ignore=shutil.ignore_patterns("__pycache__"))
         shutil.copy(ROOT / "pyproject.toml", tree / "pyproject.toml")
-        env = {**os.environ, "PYTHONPATH": str(tree / "src"), "PYTHONDONTWRITEBYTECODE": "1"}
+        # the on-disk cache keys hover trims by parameters, not code: a mutant must not reuse one
+        env = {**os.environ, "PYTHONPATH": str(tree / "src"), "PYTHONDONTWRITEBYTECODE": "1", "WINGBEAT_CACHE_DIR": "off"}
         probe = subprocess.run([sys.executable, "-c", "import wingbeat; print(wingbeat.__file__)"], env=env, cwd=tree,
                                capture_output=True, text=True)
         if not probe.stdout.strip().startswith(str(tree)):

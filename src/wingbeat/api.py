@@ -85,6 +85,12 @@ class Flight:
 
         return flight_figure(self.dataset, None if path is None else Path(path), title)
 
+    def animate(self, path: str | Path, slow: float = 1.0) -> Path:
+        """A GIF of the flight in 3-D (body, wings at stroke and pitch, path, target); ``slow`` > 1 slows it."""
+        from .animate import animate
+
+        return animate(self.dataset, Path(path), slow=slow)
+
     def save(self, folder: str | Path) -> Path:
         """Write trajectory.nc, figure.png and summary.json into ``folder``, as ``wingbeat fly`` does."""
         from .results import write_json, write_netcdf

@@ -9,80 +9,23 @@ from __future__ import annotations
 
 import math
 import time
-from typing import Literal
 
 import jax
+import jax.numpy as jnp
 import numpy as np
 import xarray as xr
-from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
 from . import __version__
-from .errors import validated
 from .controller import Mahjoubi2012
 from .flight import Setup, hover_command, initial_vehicle, plant, step_sizes
 from .params import Params
 from .plant import CRASH_TILT, Impulse, Inputs, Record, flight_state, rollout
+from .scenario_config import SCENARIOS, Scenario, make_scenario  # noqa: F401  (re-exported)
 
-SCENARIOS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation")
-DEFAULT_TARGET = {"hover-takeoff": (0.0, 0.0, 1.0), "pitch-tracking": (0.0, 0.0, 0.0),
-                  "target-seek": (1.0, 1.0, 1.0), "perturbation": (0.0, 0.0, 0.0)}
-PITCH_STEPS = ((1.0, 2.0), (2.0, 4.0), (3.0, 2.0), (4.0, -2.0), (5.0, 0.0))  # (time s, pitch deg)
-# Section 7.5: a 7 ms blow from the right-front (body frame: pushing back and to the left), with a
-# torque that jumps roll, pitch and yaw by about 2 deg each.
-IMPULSE_FORCE = (-0.1414, 0.1414, 0.0)
-IMPULSE_TORQUE = (-0.0173, -0.0173, 0.0173)
 ARRIVAL_RADIUS = 0.05     # m, arrival_time_s
 ALTITUDE_TOLERANCE = 0.01  # m, altitude_settled_s
 REORIENT_TOLERANCE = 2.0  # deg, reorient_time_s
 SETTLE_AFTER_STEP = 0.3   # s, pitch_rms_error_deg ignores this much after each reference step
-
-
-class Scenario(BaseModel):
-    """One flight experiment.  Times in s, positions in m, noise in mm and deg (standard deviations)."""
-
-    model_config = ConfigDict(extra="forbid", frozen=True)
-
-    name: Literal["hover-takeoff", "pitch-tracking", "target-seek", "perturbation"]
-    duration_s: float = Field(6.0, gt=0, le=600)
-    event_time_s: float = Field(1.0, ge=0)
-    target_m: tuple[float, float, float] | None = None
-    pitch_steps: tuple[tuple[float, float], ...] | None = None
-    noise_pos_mm: float = Field(0.0, ge=0, le=1000)
-    noise_ang_deg: float = Field(0.0, ge=0, le=90)
-    seed: int = Field(0, ge=0)
-    impulse_force_N: tuple[float, float, float] = IMPULSE_FORCE
-    impulse_torque_Nm: tuple[float, float, float] = IMPULSE_TORQUE
-    impulse_duration_s: float = Field(7e-3, ge=0, le=1)
-
-    @field_validator("target_m")
-    @classmethod
-    def _near(cls, v):
-        if v is not None and (not all(map(math.isfinite, v)) or math.dist(v, (0, 0, 0)) > 100):
-            raise ValueError("target must be finite and within 100 m of the start")
-        return v
-
-    @model_validator(mode="after")
-    def _defaults(self) -> Scenario:
-        values = [self.duration_s, self.event_time_s, *self.impulse_force_N, *self.impulse_torque_Nm]
-        if not all(map(math.isfinite, values)):
-            raise ValueError("times, forces and torques must be finite")
-        if self.target_m is None:
-            object.__setattr__(self, "target_m", DEFAULT_TARGET[self.name])
-        if self.pitch_steps is None:
-            object.__setattr__(self, "pitch_steps", PITCH_STEPS if self.name == "pitch-tracking" else ())
-        for _, pitch in self.pitch_steps:
-            if abs(pitch) > 30:
-                raise ValueError("pitch references must stay within +-30 deg")
-        return self
-
-    @property
-    def has_impulse(self) -> bool:
-        return self.name == "perturbation"
-
-
-def make_scenario(names: dict[str, str] | None = None, **fields) -> Scenario:
-    """A validated :class:`Scenario`; a bad field is an InputError naming it (or ``names[field]``) and its rule."""
-    return validated(Scenario, fields, names)
 
 
 def ticks(setup: Setup, scenario: Scenario) -> int:
@@ -132,25 +75,24 @@ def paper_controller(setup: Setup) -> Mahjoubi2012:
     return Mahjoubi2012(setup.controller, setup.window)
 
 
-def _rollout_batch(plant_, controller, initial, inputs, impulse_):
-    return jax.vmap(rollout, in_axes=(None, None, 0, 0, 0))(plant_, controller, initial, inputs, impulse_)
+def _fly(plant_, controller, vehicle, trim, inputs, impulse_):
+    """A flight from the trimmed hover at the origin: the controller's initial state is compiled in."""
+    return rollout(plant_, controller, flight_state(controller, vehicle, trim, jnp.zeros(3)), inputs, impulse_)
 
 
-_rollout_jit = jax.jit(rollout)
-_rollout_batch_jit = jax.jit(_rollout_batch)
+_fly_jit = jax.jit(_fly)
+_fly_batch_jit = jax.jit(jax.vmap(_fly, in_axes=(None, None, None, None, 0, 0)))
 
 
-def initial_flight(setup: Setup, controller):
-    """The trimmed vehicle hovering at the origin, and the controller's state holding the trim."""
-    return flight_state(controller, initial_vehicle(setup, (0.0, 0.0, 0.0)), hover_command(setup), (0.0, 0.0, 0.0))
+def _start(setup: Setup):
+    return initial_vehicle(setup, (0.0, 0.0, 0.0)), hover_command(setup)
 
 
 def fly(setup: Setup, scenario: Scenario, controller=None) -> tuple[Record, float]:
     """One flight (compiled), by default under the paper's controller: its records (numpy) and wall time."""
     controller = paper_controller(setup) if controller is None else controller
     begin = time.perf_counter()
-    rec = _rollout_jit(plant(setup), controller, initial_flight(setup, controller), flight_inputs(setup, scenario),
-                       impulse(scenario))
+    rec = _fly_jit(plant(setup), controller, *_start(setup), flight_inputs(setup, scenario), impulse(scenario))
     rec = rec.numpy()
     return rec, time.perf_counter() - begin
 
@@ -167,13 +109,11 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
     controller = paper_controller(setup) if controller is None else controller
     n = len(scenarios)
     stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
-    batched = lambda tree: jax.tree_util.tree_map(lambda a: np.broadcast_to(a, (n, *np.shape(a))), tree)  # noqa: E731
-    args = (batched(initial_flight(setup, controller)), stack([flight_inputs(setup, sc) for sc in scenarios]),
-            stack([impulse(sc) for sc in scenarios]))
+    args = (stack([flight_inputs(setup, sc) for sc in scenarios]), stack([impulse(sc) for sc in scenarios]))
     devices = jax.devices()
     if split and len(devices) > 1 and n % len(devices) == 0:
         args = jax.device_put(args, NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights")))
-    return _rollout_batch_jit(plant(setup), controller, *args).numpy()
+    return _fly_batch_jit(plant(setup), controller, *_start(setup), *args).numpy()
 
 
 # --------------------------------------------------------------------------- summaries

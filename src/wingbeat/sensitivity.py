@@ -85,7 +85,7 @@ def run_variant(config_json: str, index: int) -> dict[str, float]:
     config = SensitivityConfig.model_validate_json(config_json)
     out = {name: math.nan for name, _, _ in OUTCOMES} | {"successes": math.nan, "crashed": 0.0}
     try:
-        _, s = _setup(config.preset, _sets(config, index))
+        _, s = _setup(config.preset, "", _sets(config, index))
     except InputError:  # no hover trim within the actuator limits
         return out
     scenarios = [make_scenario(name="target-seek", duration_s=config.duration_s),
