@@ -48,6 +48,6 @@ def test_second_process_reuses_the_trim_and_compiles_as_few(tmp_path):
     assert second["trim"] == first["trim"]  # every float, exactly
     a, b = (xr.load_dataset(tmp_path / d / "trajectory.nc") for d in "ab")
     xr.testing.assert_identical(a.drop_attrs(), b.drop_attrs())
-    # forces: its periodic solve; fly: the trim solve, the rollout, and 19 small eager ops building the
-    # initial state (the controller's init) and inputs (a few more ran already in `forces`)
-    assert first["compiles"] == {"forces": 1, "fly": 21}
+    # forces: its periodic solve; fly: the trim solve and the flight (the controller's initial state
+    # is compiled into the flight)
+    assert first["compiles"] == {"forces": 1, "fly": 2}
