@@ -75,6 +75,19 @@ def test_a_wrong_command_shape_is_one_clear_error():
         _constant_flights(jnp.full(3, 3e-3))
 
 
+def test_cycle_average_with_plain_overrides_matches_load_params_and_forces():
+    from wingbeat.forcemap import point_forces
+
+    base = wingbeat.load_params()
+    lighter = wingbeat.load_params(overrides={"wing.J_psi": 3e-10})
+    a = wingbeat.cycle_average(base, 1.4e-3, -15.0, {"wing.J_psi": 3e-10})  # needs more steps than base's
+    assert float(a.lift) == pytest.approx(point_forces(lighter, 1.4e-3, -15.0)["mean_lift_N"], rel=1e-8)
+    with pytest.raises(wingbeat.InputError, match="wing.J_psi"):
+        wingbeat.cycle_average(base, 1.4e-3, 0.0, {"wing.J_psi": -1e-9})
+    with pytest.raises(wingbeat.InputError, match="overrides"):
+        wingbeat.load_params(overrides="wing.J_psi=2e-9")
+
+
 def test_cycle_average_refuses_an_unknown_parameter():
     with pytest.raises(wingbeat.InputError, match="body.m_body"):
         wingbeat.cycle_average(wingbeat.load_params(), 1.4e-3, 0.0, {"body.m_body": 1.0})
@@ -97,6 +110,32 @@ USER_CONTROLLER = textwrap.dedent('''
 
     def broken(params):
         raise RuntimeError("no gains given")
+
+
+    class Branching:
+        def init(self, trim, start):
+            return trim
+
+        def step(self, state, measurement, reference):
+            if measurement.position[2] > 0.5:  # a Python branch on a traced value
+                pass
+            return state, state
+
+
+    class Growing:
+        def init(self, trim, start):
+            return {"trim": trim}
+
+        def step(self, state, measurement, reference):
+            return {**state, "extra": 1.0}, state["trim"]
+
+
+    def branching(params):
+        return Branching()
+
+
+    def growing(params):
+        return Growing()
 ''')
 
 
@@ -125,10 +164,32 @@ def test_a_user_controller_flies_from_the_command_line_and_python(user_module, c
     ("my_controllers:not_a_controller", "no init(trim, start)"),
     ("my_controllers:broken", "no gains given"),
     ("pid", "unknown controller 'pid'"),
+    ("my_controllers:branching", "no Python branching"),
+    ("my_controllers:growing", "same structure"),
 ])
 def test_a_bad_controller_is_one_line_and_exit_2(user_module, capsys, spec, words):
     assert main(["fly", "hover-takeoff", "--controller", spec, "--out", str(user_module / "f")]) == 2
     err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "--controller" in err and words in err and "Traceback" not in err
-    with pytest.raises(wingbeat.InputError, match="--controller"):
-        wingbeat.get_controller(spec, wingbeat.load_params())
+    assert len(err.splitlines()) == 1 and "controller" in err and words in err and "Traceback" not in err
+    with pytest.raises(wingbeat.InputError, match="controller"):
+        wingbeat.fly(wingbeat.load_params(), "hover-takeoff", controller=spec, duration_s=0.2)
+
+
+def test_a_class_instead_of_a_controller_is_one_clear_error(user_module):
+    import my_controllers
+
+    with pytest.raises(wingbeat.InputError, match="pass the controller itself"):
+        wingbeat.get_controller(my_controllers.Branching, wingbeat.load_params())
+
+
+def test_a_changed_controller_is_a_different_study(user_module, capsys):
+    args = ["study", "noise", "--noise-pos", "0", "--noise-ang", "0", "--runs", "1", "--duration", "0.3",
+            "--chunk-size", "1", "--controller", "my_controllers:factory", "--out", str(user_module / "st")]
+    assert main(args) == 0
+    assert main(args) == 0  # the same study: resumed, nothing to do
+    source = user_module / "my_controllers.py"
+    source.write_text(source.read_text() + "\nGAIN = 2.0  # the user edits the controller\n")
+    sys.modules.pop("my_controllers", None)
+    capsys.readouterr()
+    assert main(args) == 2
+    assert "different study" in capsys.readouterr().err

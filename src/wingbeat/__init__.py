@@ -31,7 +31,15 @@ _EXPORTS = {
 __all__ = sorted(_EXPORTS) + ["__version__"]
 
 
+_SUBMODULES = {"aero", "api", "body", "cache", "calibrate", "controller", "envs", "errors", "flight", "forcemap",
+               "joint", "params", "planform", "plant", "plots", "results", "scenarios", "study", "vehicle", "wing"}
+
+
 def __getattr__(name):
+    if name in _SUBMODULES:  # wingbeat.scenarios and friends without importing them first
+        import importlib
+
+        return importlib.import_module(f".{name}", __name__)
     if name in _EXPORTS:
         import importlib
 

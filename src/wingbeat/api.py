@@ -14,6 +14,14 @@ from .errors import InputError
 from .params import Params, check_set_point, check_stiffness
 
 
+def _concrete(value) -> float | None:
+    """The value as a float, or None for a JAX tracer (under jit, grad or vmap)."""
+    try:
+        return float(value)
+    except Exception:  # a tracer refuses to become a Python float
+        return None
+
+
 def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | None = None):
     """One wing's means over its periodic stroke cycle, as a :class:`wingbeat.wing.CycleAverage`.
 
@@ -21,27 +29,39 @@ def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | N
     [N, per wing], ``psi_min`` and ``psi_max`` [rad], ``state`` (psi [rad], psi' [rad/s] at phase 0).
     Works under ``jax.jit``, ``jax.vmap``, ``jax.grad``, ``jax.jacfwd`` and ``jax.jacrev`` with respect
     to the joint setting and to the float parameters in ``overrides`` (dotted names from
-    ``wingbeat.wing.WING_PARAMETERS``, values that may be traced), e.g.
-    ``jax.grad(lambda J: cycle_average(p, 1.4e-3, 0.0, {"wing.J_psi": J}).lift)(1e-9)``.
+    ``wingbeat.wing.WING_PARAMETERS``).  Plain numbers in ``overrides`` are validated like
+    ``load_params(overrides=...)``; traced ones (being differentiated) are not.
     Reverse mode differentiates the periodic fixed point implicitly (``wingbeat.wing.cycle_average``).
-    The step count is the stable one for ``params`` at ``controller.k_max``.
+
+    The RK4 step count is the stable one for ``k_rot`` (``controller.k_max`` when ``k_rot`` is traced)
+    and for the parameters with the plain override values, as ``wingbeat forces`` chooses it.  A traced
+    parameter cannot choose the step: differentiate at the value ``params`` holds, e.g.
+    ``jax.grad(lambda J: cycle_average(p, 1.4e-3, 0.0, {"wing.J_psi": J}).lift)(p.wing.J_psi)``; far
+    lighter or larger wings than ``params``' can make the fixed step unstable (NaN).
     """
     import jax.numpy as jnp
 
+    from .params import with_dotted
     from .wing import WING_PARAMETERS, cycle_average as _cycle_average, stable_steps, wing_model
 
-    unknown = sorted(set(overrides or {}) - set(WING_PARAMETERS))
+    overrides = dict(overrides or {})
+    unknown = sorted(set(overrides) - set(WING_PARAMETERS))
     if unknown:
         raise InputError(f"overrides: {unknown[0]!r} is not a parameter of one wing's cycle "
                          f"(those are: {', '.join(WING_PARAMETERS)})")
-    for value, check in ((k_rot, check_stiffness), (psi0_deg, check_set_point)):
-        if isinstance(value, (int, float)):
-            check(float(value))
+    plain = {k: v for k, v in overrides.items() if _concrete(v) is not None}
+    params = with_dotted(params, {k: float(v) for k, v in plain.items()}) if plain else params
+    traced = {k: v for k, v in overrides.items() if k not in plain}
+    k_value, psi0_value = _concrete(k_rot), _concrete(psi0_deg)
+    if k_value is not None:
+        check_stiffness(k_value)
+    if psi0_value is not None:
+        check_set_point(psi0_value)
     n = params.numerics
-    steps = stable_steps(wing_model(params), params.controller.k_max, n.steps_per_cycle)
-    model = wing_model(params, overrides)
-    return _cycle_average(model, k_rot, jnp.radians(psi0_deg), steps=steps, max_cycles=n.max_cycles,
-                          tol=n.periodic_tol)
+    steps = stable_steps(wing_model(params), params.controller.k_max if k_value is None else k_value,
+                         n.steps_per_cycle)
+    return _cycle_average(wing_model(params, traced), k_rot, jnp.radians(psi0_deg), steps=steps,
+                          max_cycles=n.max_cycles, tol=n.periodic_tol)
 
 
 @lru_cache(maxsize=8)
@@ -62,6 +82,9 @@ def get_controller(name_or_object, params: Params):
 
     if isinstance(name_or_object, str):
         return make_controller(name_or_object, params)
+    if isinstance(name_or_object, type) or (callable(name_or_object) and not hasattr(name_or_object, "step")):
+        raise InputError(f"controller: got {getattr(name_or_object, '__name__', name_or_object)!r}, a class or "
+                         "function: pass the controller itself (e.g. factory(params)) or 'module:factory'")
     if not (callable(getattr(name_or_object, "init", None)) and callable(getattr(name_or_object, "step", None))):
         raise InputError(f"controller: {type(name_or_object).__name__} has no init(trim, start) and "
                          "step(state, measurement, reference)")

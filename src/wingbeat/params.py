@@ -323,6 +323,9 @@ def load_params(
 
 def _nest(overrides: dict[str, Any]) -> dict[str, dict[str, Any]]:
     """``{"wing.J_psi": 2e-9}`` -> ``{"wing": {"J_psi": 2e-9}}``, every name checked."""
+    if not isinstance(overrides, dict):
+        raise InputError(f"overrides: expected a dict of dotted names to values, e.g. {{'wing.J_psi': 2e-9}} "
+                         f"(got {type(overrides).__name__})")
     out: dict[str, dict[str, Any]] = {}
     for dotted, value in overrides.items():
         if not isinstance(dotted, str) or dotted.count(".") != 1:
@@ -331,6 +334,11 @@ def _nest(overrides: dict[str, Any]) -> dict[str, dict[str, Any]]:
         _check_known({section: {name: None}}, "overrides")
         out.setdefault(section, {})[name] = value
     return out
+
+
+def with_dotted(params: Params, overrides: dict[str, Any]) -> Params:
+    """A copy of ``params`` with values replaced by dotted name, validated."""
+    return _validate(_merge(params.model_dump(), _nest(overrides)))
 
 
 def with_overrides(params: Params, **sections: dict[str, Any]) -> Params:

@@ -120,6 +120,25 @@ def clip_command(limits: Limits, cmd: Command) -> Command:
                    jnp.clip(cmd.beta, -limits.beta_max, limits.beta_max))
 
 
+def _controller_step(controller, state, m: Measurement, ref: Reference) -> tuple[Any, Command]:
+    """``controller.step``, its output checked: mistakes in a plug-in become one InputError."""
+    try:
+        out = controller.step(state, m, ref)
+    except jax.errors.JAXTypeError as exc:  # a Python if/float()/int() on a traced value, most often
+        raise InputError(f"controller: step must be written in jax.numpy, with no Python branching on "
+                         f"measured values (use jnp.where); JAX says: {type(exc).__name__}") from None
+    new, cmd = _checked_command(out)
+    if jax.tree_util.tree_structure(new) != jax.tree_util.tree_structure(state):
+        raise InputError("controller: step must return its state with the same structure as init made it "
+                         f"(init: {jax.tree_util.tree_structure(state)}, step: {jax.tree_util.tree_structure(new)})")
+    shapes = [(jnp.shape(a), jnp.shape(b)) for a, b in zip(jax.tree_util.tree_leaves(new), jax.tree_util.tree_leaves(state))]
+    if any(a != b for a, b in shapes):
+        raise InputError(f"controller: step changed the shape of its state (init, step: {[(b, a) for a, b in shapes if a != b][0]})")
+    # the same dtypes as the state came in with, so that the scan's carry keeps its type
+    new = jax.tree_util.tree_map(lambda a, b: jnp.asarray(a, jnp.result_type(b)), new, state)
+    return new, cmd
+
+
 def _checked_command(out) -> tuple[Any, Command]:
     """A controller's step output as (state, Command), or one InputError saying what is wrong."""
     if not (isinstance(out, tuple) and len(out) == 2):
@@ -158,7 +177,7 @@ def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref
     h = plant.dt / plant.steps_per_tick
     state, crash = flight.vehicle, flight.crash
     m = measure(state, noise, index * plant.dt)
-    ctrl, cmd = _checked_command(controller.step(flight.controller, m, Reference(target, pitch_ref)))
+    ctrl, cmd = _controller_step(controller, flight.controller, m, Reference(target, pitch_ref))
     cmd = clip_command(plant.limits, cmd)
     t = index * plant.dt + jnp.arange(plant.steps_per_tick) * h
     overlap = jnp.clip(jnp.minimum(t + h, impulse.start + impulse.duration)

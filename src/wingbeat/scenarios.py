@@ -80,8 +80,18 @@ def _fly(plant_, controller, vehicle, trim, inputs, impulse_):
     return rollout(plant_, controller, flight_state(controller, vehicle, trim, jnp.zeros(3)), inputs, impulse_)
 
 
-_fly_jit = jax.jit(_fly)
-_fly_batch_jit = jax.jit(jax.vmap(_fly, in_axes=(None, None, None, None, 0, 0)))
+_fly_batch = jax.vmap(_fly, in_axes=(None, None, None, None, 0, 0))
+_compiled = {  # (batched, controller is a constant): the compiled flight
+    (False, False): jax.jit(_fly), (True, False): jax.jit(_fly_batch),
+    (False, True): jax.jit(_fly, static_argnums=1), (True, True): jax.jit(_fly_batch, static_argnums=1)}
+
+
+def _compiled_flight(controller, batched: bool):
+    """A controller that is a pytree of numbers (its gains) is traced: new gains, no new compilation.
+    Any other object (a plain class) is compiled in as a constant."""
+    leaves = jax.tree_util.tree_leaves(controller)
+    constant = not all(isinstance(x, (int, float, np.ndarray, np.generic, jax.Array)) for x in leaves)
+    return _compiled[(batched, constant)]
 
 
 def _start(setup: Setup):
@@ -92,7 +102,8 @@ def fly(setup: Setup, scenario: Scenario, controller=None) -> tuple[Record, floa
     """One flight (compiled), by default under the paper's controller: its records (numpy) and wall time."""
     controller = paper_controller(setup) if controller is None else controller
     begin = time.perf_counter()
-    rec = _fly_jit(plant(setup), controller, *_start(setup), flight_inputs(setup, scenario), impulse(scenario))
+    rec = _compiled_flight(controller, False)(plant(setup), controller, *_start(setup), flight_inputs(setup, scenario),
+                                              impulse(scenario))
     rec = rec.numpy()
     return rec, time.perf_counter() - begin
 
@@ -113,7 +124,7 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
     devices = jax.devices()
     if split and len(devices) > 1 and n % len(devices) == 0:
         args = jax.device_put(args, NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights")))
-    return _fly_batch_jit(plant(setup), controller, *_start(setup), *args).numpy()
+    return _compiled_flight(controller, True)(plant(setup), controller, *_start(setup), *args).numpy()
 
 
 # --------------------------------------------------------------------------- summaries

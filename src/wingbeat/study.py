@@ -192,11 +192,33 @@ def _write_chunk(folder: Path, chunk: int, result: dict) -> None:
 # --------------------------------------------------------------------------- running
 
 
+def controller_fingerprint(config: StudyConfig, params) -> str:
+    """A hash of the controller a study flies: its fields (gains) and, for ``module:factory``, the
+    module's source, so that a changed controller is a different study, not a finished one."""
+    import hashlib
+    import inspect
+    import sys
+
+    from .controller import make_controller
+
+    controller = make_controller(config.controller, params)  # also checks that it can be built
+    text = repr(controller)
+    if ":" in config.controller:
+        module = sys.modules[config.controller.split(":", 1)[0]]
+        try:
+            text += inspect.getsource(module)
+        except (OSError, TypeError):  # no source to read (a compiled module): its fields must do
+            pass
+    return hashlib.sha256(text.encode()).hexdigest()[:16]
+
+
 def prepare(folder: Path, config: StudyConfig, force: bool = False) -> list[int]:
     """Check or write DIR/study.json; return the chunks still to compute."""
     folder = Path(folder)
     stored = folder / "study.json"
-    record = {"config": config.model_dump(mode="json"), "wingbeat_version": __version__}
+    params = load_params(config.preset, None, list(config.sets), config_text=config.config_toml)  # validates them now
+    record = {"config": config.model_dump(mode="json"), "controller_fingerprint": controller_fingerprint(config, params),
+              "wingbeat_version": __version__}
     try:
         folder.mkdir(parents=True, exist_ok=True)
         probe = folder / ".write-test"
@@ -206,17 +228,15 @@ def prepare(folder: Path, config: StudyConfig, force: bool = False) -> list[int]
         raise InputError(f"--out: cannot write to {str(folder)!r} ({exc.strerror})") from None
     if stored.is_file():
         old = json.loads(stored.read_text())
-        if old.get("config") != record["config"]:
+        same = {k: old.get(k) for k in ("config", "controller_fingerprint")} == \
+            {k: record[k] for k in ("config", "controller_fingerprint")}
+        if not same:
             if not force:
-                raise InputError(f"--out: {str(folder)!r} holds a different study (see its study.json); "
-                                 "use another folder or --force to replace it")
+                raise InputError(f"--out: {str(folder)!r} holds a different study (its study.json: another "
+                                 "configuration or controller); use another folder or --force to replace it")
             shutil.rmtree(folder / "chunks", ignore_errors=True)
             for name in ("results.nc", "summary.json", "success.png"):
                 (folder / name).unlink(missing_ok=True)
-    from .controller import make_controller
-
-    params = load_params(config.preset, None, list(config.sets), config_text=config.config_toml)  # validates them now
-    make_controller(config.controller, params)  # and that the controller can be built
     record["parameters"] = params.model_dump(mode="json")
     write_json(record, stored)
     return [c for c in range(config.chunks) if not _chunk_path(folder, c).is_file()]
