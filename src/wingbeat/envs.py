@@ -44,7 +44,7 @@ from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
 from .body import euler_zxy, quaternion_zxy
-from .plant import CRASH_NONE, FlightState, measure, tick
+from .plant import CRASH_NONE, FlightState, Plant, measure, tick
 from .vehicle import Command, VehicleState
 
 OBS_SIZE, ACT_SIZE = 15, 5
@@ -62,6 +62,7 @@ class Direct(NamedTuple):
 
 
 class EnvState(NamedTuple):
+    plant: Plant           # carried as data: XLA runs a plant baked in as constants about 4 times slower
     flight: FlightState
     tick: jnp.ndarray      # ticks run
     target: jnp.ndarray    # (3,) world [m]
@@ -139,14 +140,14 @@ class FlightEnv:
         flight = FlightState(self._start(start_key), self.trim, jnp.asarray(CRASH_NONE))
         first = self._measure(flight, noise_key, 0)
         history = jnp.tile(first, (2 * self.window, 1))
-        s = EnvState(flight, jnp.zeros((), int), target, history, key, jnp.asarray(False))
+        s = EnvState(self.plant, flight, jnp.zeros((), int), target, history, key, jnp.asarray(False))
         return s, self._observe(s)
 
     def step(self, s: EnvState, action):
         noise_key, key = jax.random.split(s.key)
         flight = s.flight._replace(controller=self.command(action))
         zero = jnp.zeros(6)
-        flight, _ = tick(self.plant, Direct(), flight, s.tick.astype(float), s.target, jnp.zeros(()), zero)
+        flight, _ = tick(s.plant, Direct(), flight, s.tick.astype(float), s.target, jnp.zeros(()), zero)
         index = s.tick + 1
         history = jnp.concatenate([s.history[1:], self._measure(flight, noise_key, index)[None]])
         position = flight.vehicle.body.position
@@ -156,18 +157,23 @@ class FlightEnv:
         truncated = (index >= self.max_ticks) & ~terminated
         a = jnp.clip(jnp.asarray(action, float), -1.0, 1.0)
         reward = 1.0 - (error / POSITION_SCALE) ** 2 - 0.01 * jnp.sum(a**2)
-        new = EnvState(flight, index, s.target, history, key, terminated | truncated)
+        new = EnvState(s.plant, flight, index, s.target, history, key, terminated | truncated)
         return new, self._observe(new), reward, terminated, truncated
 
     def vector_step(self, s: EnvState, action):
-        """:meth:`step` over a batch, resetting (on this call, ignoring its action) each one done before."""
-        def one(si, ai):
-            stepped = self.step(si, ai)
-            fresh_state, fresh_obs = self.reset(si.key)
-            fresh = (fresh_state, fresh_obs, jnp.zeros(()), jnp.asarray(False), jnp.asarray(False))
-            return jax.tree_util.tree_map(lambda a, b: jnp.where(si.done, a, b), fresh, stepped)
+        """:meth:`step` over a batch, resetting (on this call, ignoring its action) each one done before.
 
-        return jax.vmap(one)(s, action)
+        The resets are computed only on the ticks where some environment needs one."""
+        def with_resets(s, action):
+            def one(si, ai):
+                stepped = self.step(si, ai)
+                fresh_state, fresh_obs = self.reset(si.key)
+                fresh = (fresh_state, fresh_obs, jnp.zeros(()), jnp.asarray(False), jnp.asarray(False))
+                return jax.tree_util.tree_map(lambda a, b: jnp.where(si.done, a, b), fresh, stepped)
+
+            return jax.vmap(one)(s, action)
+
+        return jax.lax.cond(jnp.any(s.done), with_resets, jax.vmap(self.step), s, action)
 
 
 # --------------------------------------------------------------------------- Gymnasium
