@@ -32,7 +32,8 @@ __all__ = sorted(_EXPORTS) + ["__version__"]
 
 
 _SUBMODULES = {"aero", "api", "body", "cache", "calibrate", "controller", "envs", "errors", "flight", "forcemap",
-               "joint", "params", "planform", "plant", "plots", "results", "scenarios", "study", "vehicle", "wing"}
+               "joint", "params", "planform", "plant", "plots", "results", "scenarios", "sensitivity", "study", "vehicle",
+               "wing", "animate"}
 
 
 def __getattr__(name):
