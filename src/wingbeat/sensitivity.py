@@ -137,7 +137,7 @@ def prepare(folder: Path, config: SensitivityConfig, force: bool = False) -> lis
 def run_sensitivity(folder, config: SensitivityConfig, workers: int | None = None, scheduler: str | None = None,
                     force: bool = False, log=print) -> str:
     """Compute the missing variants, then write results.nc, table.md and tornado.png; return the table."""
-    from .study import _client
+    from .study import _client, run_pieces
 
     folder = Path(folder)
     todo = prepare(folder, config, force)
@@ -145,21 +145,12 @@ def run_sensitivity(folder, config: SensitivityConfig, workers: int | None = Non
         log(f"resuming: {len(config.variants) - len(todo)} of {len(config.variants)} variants already in {folder}")
     config_json = config.model_dump_json()
     client, cluster = _client(workers, scheduler) if todo and (workers or scheduler) else (None, None)
-    if client is not None:
-        from distributed import as_completed
 
-        try:
-            futures = {client.submit(run_variant, config_json, i, retries=3, pure=False): i for i in todo}
-            for future in as_completed(futures):
-                _write_variant(folder, futures[future], future.result())
-        finally:
-            client.close()
-            if cluster is not None:
-                cluster.close()
-    else:
-        for i in todo:
-            log(f"sensitivity: variant {i + 1} of {len(config.variants)}")
-            _write_variant(folder, i, run_variant(config_json, i))
+    def done(i, result):
+        log(f"sensitivity: variant {i + 1} of {len(config.variants)} done")
+        _write_variant(folder, i, result)
+
+    run_pieces(run_variant, config_json, todo, client, cluster, done)
     return finish(folder, config)
 
 

@@ -254,6 +254,25 @@ def _client(workers: int | None, scheduler: str | None):
     return Client(cluster), cluster
 
 
+def run_pieces(work, config_json: str, todo: list[int], client, cluster, on_done) -> None:
+    """``on_done(i, work(config_json, i))`` for each piece i in ``todo``: here, in order, or on the Dask
+    ``client`` as they finish (retried if a worker dies).  Closes the client and cluster at the end."""
+    if client is None:
+        for i in todo:
+            on_done(i, work(config_json, i))
+        return
+    from distributed import as_completed
+
+    try:
+        futures = {client.submit(work, config_json, i, retries=3, pure=False): i for i in todo}
+        for future in as_completed(futures):
+            on_done(futures[future], future.result())
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
 def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler: str | None = None,
               force: bool = False, progress: bool = True, log=print) -> dict:
     """Compute the missing chunks, then write results.nc, summary.json and success.png."""
@@ -269,24 +288,12 @@ def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler
         _setup(config.preset, config.config_toml, config.sets)  # trim here once, and they read it from there
     bar = tqdm(total=config.flights, initial=config.flights - sum(size(c) for c in todo), unit="flight",
                disable=not progress, desc="flights")
-    try:
-        if client is not None:
-            from distributed import as_completed
+    def done(c, result):
+        _write_chunk(folder, c, result)
+        bar.update(size(c))
 
-            try:
-                futures = {client.submit(run_chunk, config_json, c, retries=3, pure=False): c for c in todo}
-                for future in as_completed(futures):
-                    c = futures[future]
-                    _write_chunk(folder, c, future.result())
-                    bar.update(size(c))
-            finally:
-                client.close()
-                if cluster is not None:
-                    cluster.close()
-        else:
-            for c in todo:
-                _write_chunk(folder, c, run_chunk(config_json, c))
-                bar.update(size(c))
+    try:
+        run_pieces(run_chunk, config_json, todo, client, cluster, done)
     finally:  # also on Ctrl-C: the bar's line ends before anything else is printed
         bar.close()
     return finish(folder, config)
