@@ -61,3 +61,77 @@ def wing_forces_trig(model, sin_psi, cos_psi, psi_dot, phi_dot) -> WingForces:
     lift = f_n * sin_psi - f_t * cos_psi
     thrust = f_n * cos_psi + f_t * sin_psi
     return WingForces(f_n, f_t, lift, thrust)
+
+
+class SpanRule(NamedTuple):
+    """Blade-element stations for body-relative aerodynamics (``aero.body_relative``).
+
+    A Gauss rule on the span with the chord as weight function: ``sum(weights * f(nodes))``
+    integrates ``c(r) f(r)`` exactly for polynomials f of degree < 2 len(nodes) (r, c divided by R_W).
+    """
+
+    nodes: tuple        # r_i / R_W
+    weights: tuple      # a_i
+    chords: tuple       # c(r_i) / R_W
+    radius: float       # R_W [m]
+
+
+def span_rule(planform, nodes: int) -> SpanRule:
+    """The Gauss rule of :class:`SpanRule` for a planform (Stieltjes on a fine Gauss-Legendre grid)."""
+    import numpy as np
+
+    x, w = np.polynomial.legendre.leggauss(400)
+    r, weight = 0.5 * (x + 1.0), 0.5 * w * np.array([planform.chord(v) for v in 0.5 * (x + 1.0)])
+    # Stieltjes: three-term recurrence of the polynomials orthogonal under weight, then Golub-Welsch
+    alpha, beta, p_prev, p = [], [], np.zeros_like(r), np.ones_like(r)
+    for k in range(nodes):
+        norm = np.sum(weight * p * p)
+        alpha.append(np.sum(weight * r * p * p) / norm)
+        beta.append(norm / np.sum(weight * p_prev * p_prev) if k else np.sum(weight))
+        p_prev, p = p, (r - alpha[-1]) * p - (beta[-1] if k else 0.0) * p_prev
+    jacobi = np.diag(alpha) + np.diag(np.sqrt(beta[1:]), 1) + np.diag(np.sqrt(beta[1:]), -1)
+    values, vectors = np.linalg.eigh(jacobi)
+    weights = beta[0] * vectors[0] ** 2
+    return SpanRule(tuple(map(float, values)), tuple(map(float, weights)),
+                    tuple(float(planform.chord(v)) for v in values), 1.0)
+
+
+def body_relative_forces(model, span: SpanRule, sin_psi, cos_psi, psi_dot, phi_dot, air) -> WingForces:
+    """Blade-element forces with each element's own air velocity (``aero.body_relative``).
+
+    ``air = (a_s, a_z, b_s, b_z)``: the body's motion and the wind give the element at r / R_W = x
+    the velocity relative to the air u = (R_W x phi' + a_s + R_W x b_s, a_z + R_W x b_z) in the
+    wing's chordwise plane (s, z), spanwise flow dropped (docs/conventions.md, "Moving air").  Each
+    element then feels, against its velocity,
+
+        F_N,trs = K C_N,max |u| (u . n),   F_Tn = K C_T(alpha) |u|^2 sign(u . d),   F_N,rot = K_rot |u| psi'
+
+    with sin(alpha) = |u . n| / |u| (Eqs 16-20, C_N = C_N,max sin alpha), summed with the span rule
+    and scaled by the paper's constants (Eqs 23-25), so that with u = R_W x phi' s the sums are exactly
+    the paper's forms, to rounding (:func:`wing_forces`).  The pitch torque keeps the lumped z_CoP (Eq 27).
+    """
+    a_s, a_z, b_s, b_z = air
+    r = span.radius
+    trs_scale = model.K_trs / (r * r * sum(w * x * x for w, x in zip(span.weights, span.nodes)))
+    rot_scale = model.K_rot / (r * sum(w * c * x for w, c, x in zip(span.weights, span.chords, span.nodes)))
+    sin_cut = jnp.sin(model.C_T_cutoff)
+    f_trs = f_t = f_rot = 0.0
+    for x, w, c in zip(span.nodes, span.weights, span.chords):
+        u_s = r * x * (phi_dot + b_s) + a_s
+        u_z = a_z + r * x * b_z
+        u_n = u_s * cos_psi + u_z * sin_psi   # along n = (cos psi, sin psi)
+        u_d = u_s * sin_psi - u_z * cos_psi   # along d = (sin psi, -cos psi)
+        speed2 = u_s * u_s + u_z * u_z
+        moving = speed2 > 0
+        safe2 = jnp.where(moving, speed2, 1.0)  # sqrt and division with finite derivatives at rest
+        speed = jnp.where(moving, jnp.sqrt(safe2), 0.0)
+        f_trs = f_trs - w * speed * u_n
+        cos_2alpha_u2 = u_d * u_d - u_n * u_n  # |u|^2 cos(2 alpha)
+        ct_u2 = jnp.where(jnp.abs(u_n) <= sin_cut * speed, cos_2alpha_u2 * cos_2alpha_u2 / safe2, 0.0)  # |u|^2 cos^2 2a
+        f_t = f_t - w * ct_u2 * jnp.sign(u_d)
+        f_rot = f_rot - w * c * speed * psi_dot
+    f_n = trs_scale * model.C_N_max * f_trs + rot_scale * f_rot
+    f_t = trs_scale * model.C_T_max * f_t
+    lift = f_n * sin_psi - f_t * cos_psi
+    thrust = f_n * cos_psi + f_t * sin_psi
+    return WingForces(f_n, f_t, lift, thrust)

@@ -32,7 +32,7 @@ class BodyModel(NamedTuple):
 
 def body_model(params: Params) -> BodyModel:
     b = params.body
-    return BodyModel(b.m_body, (b.J_xx, b.J_yy, b.J_zz), b.b_omega, b.b_v, params.environment.g)
+    return BodyModel(b.m_body, b.inertia_diagonal, b.b_omega, b.b_v, params.environment.g)
 
 
 def rotation_matrix(q):
@@ -74,10 +74,19 @@ def _multiply(a, b):
                       w1 * z2 + x1 * y2 - y1 * x2 + z1 * w2])
 
 
-def newton_euler(model: BodyModel, v, q, om, force, torque):
+def world_to_body(q, w):
+    """R^T w: a world-frame vector (tuple) seen in the body frame of the unit quaternion q."""
+    qw, x, y, z = q
+    return ((1 - 2 * (y * y + z * z)) * w[0] + 2 * (x * y + qw * z) * w[1] + 2 * (x * z - qw * y) * w[2],
+            2 * (x * y - qw * z) * w[0] + (1 - 2 * (x * x + z * z)) * w[1] + 2 * (y * z + qw * x) * w[2],
+            2 * (x * z + qw * y) * w[0] + 2 * (y * z - qw * x) * w[1] + (1 - 2 * (x * x + y * y)) * w[2])
+
+
+def newton_euler(model: BodyModel, v, q, om, force, torque, wind=None):
     """Eqs 32-33 component by component: (p', v', q', omega') as tuples, from tuples of scalars.
 
-    Eq 32: m (v' + omega x v) = F - m G - b_v |v| v, G = gravity (0, 0, g) seen in the body frame.
+    Eq 32: m (v' + omega x v) = F - m G - b_v |v_a| v_a, G = gravity (0, 0, g) seen in the body frame
+    and v_a = v - w the velocity through the air (``wind`` w, body frame; still air when None).
     Eq 33: J omega' + omega x J omega = tau - b_omega omega (J diagonal, Eq 36).
     Written out so that a batch of flights runs as a few fused elementwise loops.
     """
@@ -86,11 +95,12 @@ def newton_euler(model: BodyModel, v, q, om, force, torque):
     p, r_, s_ = om
     jx, jy, jz = model.inertia
     gx, gy, gz = model.g * 2 * (x * z - w * y), model.g * 2 * (y * z + w * x), model.g * (1 - 2 * (x * x + y * y))
-    speed2 = vx * vx + vy * vy + vz * vz  # |v| below, with derivative 0 (not sqrt's NaN) at rest: the trim's jacfwd
+    ax, ay, az = v if wind is None else (vx - wind[0], vy - wind[1], vz - wind[2])
+    speed2 = ax * ax + ay * ay + az * az  # |v_a| below, with derivative 0 (not sqrt's NaN) at rest: the trim's jacfwd
     drag = model.b_v * jnp.where(speed2 > 0, jnp.sqrt(jnp.where(speed2 > 0, speed2, 1.0)), 0.0) / model.mass
-    v_dot = (force[0] / model.mass - drag * vx - gx - (r_ * vz - s_ * vy),
-             force[1] / model.mass - drag * vy - gy - (s_ * vx - p * vz),
-             force[2] / model.mass - drag * vz - gz - (p * vy - r_ * vx))
+    v_dot = (force[0] / model.mass - drag * ax - gx - (r_ * vz - s_ * vy),
+             force[1] / model.mass - drag * ay - gy - (s_ * vx - p * vz),
+             force[2] / model.mass - drag * az - gz - (p * vy - r_ * vx))
     om_dot = ((torque[0] - (jz - jy) * r_ * s_ - model.b_omega * p) / jx,
               (torque[1] - (jx - jz) * s_ * p - model.b_omega * r_) / jy,
               (torque[2] - (jy - jx) * p * r_ - model.b_omega * s_) / jz)

@@ -157,24 +157,43 @@ def calibrate(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_
 
 
 SCENARIO_OPTIONS = {"target_m": "--target", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang",
-                    "seed": "--seed", "duration_s": "--duration", "name": "SCENARIO"}
+                    "seed": "--seed", "duration_s": "--duration", "name": "SCENARIO", "wind_m_s": "--wind",
+                    "gust_m_s": "--gust", "gust_start_s": "--gust-start", "gust_length_s": "--gust-length",
+                    "turbulence_m_s": "--turbulence", "turbulence_scale_m": "--turbulence-scale",
+                    "latency_s": "--latency", "sensor_rate_hz": "--sensor-rate", "bias_pos_mm": "--bias-pos",
+                    "bias_ang_deg": "--bias-ang"}
 STUDY_OPTIONS = {"config_toml": "--config", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
                  "impulse_force_N": "--impulse-force", "impulse_torque_Nm": "--impulse-torque",
                  "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario",
                  "controller": "--controller"}
 
 
-def _target(text: Optional[str]):
+def _vector(text: Optional[str], option: str = "--target", unit: str = "m"):
+    """Three comma-separated numbers X,Y,Z, or None."""
     if text is None:
         return None
     parts = text.split(",")
     try:
         values = tuple(float(p) for p in parts)
     except ValueError:
-        raise InputError(f"--target: expected three numbers X,Y,Z in m, got {text!r}") from None
+        raise InputError(f"{option}: expected three numbers X,Y,Z in {unit}, got {text!r}") from None
     if len(values) != 3:
-        raise InputError(f"--target: expected three numbers X,Y,Z in m, got {len(values)}")
+        raise InputError(f"{option}: expected three numbers X,Y,Z in {unit}, got {len(values)}")
     return values
+
+
+def _flight_config(config: Optional[Path]) -> dict:
+    """The scenario fields of a config file's [wind] and [sensors] sections."""
+    if config is None or not config.is_file():
+        return {}  # a missing file is reported by the parameters
+    import tomllib
+
+    from .scenario_config import flight_fields
+
+    try:
+        return flight_fields(tomllib.loads(config.read_text()))
+    except tomllib.TOMLDecodeError:
+        return {}  # reported by the parameters, with the file's name
 
 
 @app.command()
@@ -191,16 +210,33 @@ def fly(
     as_json: Annotated[bool, typer.Option("--json", help="print the summary as JSON")] = False,
     animate: Annotated[bool, typer.Option("--animate", help="also write flight.gif, a 3-D view of the flight")] = False,
     slow: Annotated[float, typer.Option("--slow", help="play the animation this many times slower than real time")] = 1.0,
+    wind: Annotated[Optional[str], typer.Option("--wind", help="steady wind VX,VY,VZ, world frame (m/s)")] = None,
+    gust: Annotated[Optional[str], typer.Option("--gust", help="1-cosine gust peak VX,VY,VZ, world frame (m/s)")] = None,
+    gust_start: Annotated[Optional[float], typer.Option("--gust-start", help="gust start (s)")] = None,
+    gust_length: Annotated[Optional[float], typer.Option("--gust-length", help="gust length (s)")] = None,
+    turbulence: Annotated[Optional[float], typer.Option("--turbulence", help="Dryden turbulence intensity, seeded by --seed (m/s)")] = None,
+    turbulence_scale: Annotated[Optional[float], typer.Option("--turbulence-scale", help="Dryden scale length (m)")] = None,
+    latency: Annotated[Optional[float], typer.Option("--latency", help="measurement latency, 0 to 1 (s)")] = None,
+    sensor_rate: Annotated[Optional[float], typer.Option("--sensor-rate", help="sensor sample rate, dividing the control rate (Hz)")] = None,
+    bias_pos: Annotated[Optional[str], typer.Option("--bias-pos", help="position sensor bias X,Y,Z (mm)")] = None,
+    bias_ang: Annotated[Optional[str], typer.Option("--bias-ang", help="angle sensor bias ROLL,PITCH,YAW (deg)")] = None,
 ) -> None:
-    """Fly one of the paper's Section 7 experiments; exit status 3 if the vehicle crashed."""
+    """Fly one of the paper's Section 7 experiments; exit status 3 if the vehicle crashed.
+
+    Wind and sensors come from the options or from the [wind] and [sensors] sections of --config."""
     from .api import fly as fly_flight, get_controller
     from .scenario_config import SCENARIOS, make_scenario
 
     if scenario not in SCENARIOS:
         raise InputError(f"SCENARIO: unknown scenario {scenario!r} (known: {', '.join(SCENARIOS)})")
-    fields = {"name": scenario, "noise_pos_mm": noise_pos, "noise_ang_deg": noise_ang, "seed": seed,
-              "duration_s": duration}
-    if (tgt := _target(target)) is not None:
+    fields = {**_flight_config(config), "name": scenario, "noise_pos_mm": noise_pos, "noise_ang_deg": noise_ang,
+              "seed": seed, "duration_s": duration}
+    options = {"wind_m_s": _vector(wind, "--wind", "m/s"), "gust_m_s": _vector(gust, "--gust", "m/s"),
+               "gust_start_s": gust_start, "gust_length_s": gust_length, "turbulence_m_s": turbulence,
+               "turbulence_scale_m": turbulence_scale, "latency_s": latency, "sensor_rate_hz": sensor_rate,
+               "bias_pos_mm": _vector(bias_pos, "--bias-pos", "mm"), "bias_ang_deg": _vector(bias_ang, "--bias-ang", "deg")}
+    fields.update({name: value for name, value in options.items() if value is not None})
+    if (tgt := _vector(target)) is not None:
         fields["target_m"] = tgt
     sc = make_scenario(SCENARIO_OPTIONS, **fields)
     if not (math.isfinite(slow) and slow > 0):

@@ -23,4 +23,5 @@ def validated(model, data: dict, names: dict[str, str] | None = None):
         parts = [str(p) for p in err["loc"] if not str(p).startswith(("literal[", "PlanformTable"))]
         loc = (names or {}).get(parts[0], ".".join(parts)) if parts else model.__name__
         msg = err["msg"].removeprefix("Value error, ")
-        raise InputError(f"{loc}: {msg} (got {err.get('input')!r})") from None
+        got = f" (got {err.get('input')!r})" if parts else ""  # a rule across fields: the whole input says nothing
+        raise InputError(f"{loc}: {msg}{got}") from None

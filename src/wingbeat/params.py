@@ -20,6 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from .errors import InputError, validated
 
 DEFAULT_PRESET = "mahjoubi2012"
+FLIGHT_SECTIONS = ("wind", "sensors")  # config-file sections of a flight's conditions (wingbeat.scenario_config)
 
 
 def _unit(unit: str, description: str, **kw: Any) -> Any:
@@ -47,6 +48,8 @@ class Aero(Section):
         "deg", "angle of attack above which C_T = 0 (Eq 19)", default=45.0, gt=0, le=90
     )
     C_rot: float = _unit("1", "rotational circulation coefficient (Eq 20)", default=math.pi, ge=0)
+    body_relative: bool = Field(False, description="blade elements see the body's velocity and rotation and the wind, "
+                                                   "not only the stroke (off: the paper's Section 3; docs/conventions.md)")
 
 
 class PlanformTable(Section):
@@ -106,12 +109,40 @@ class Body(Section):
     U_0: float = _unit("m", "CoP ahead (> 0) of the CoM at phi = 0; Table 2 prints the distance 5.8e-3, "
                             "not the side: behind reproduces Section 7 (docs/reproduction.md)", default=-5.8e-3)
     W_body: float = _unit("m", "body width at the wing roots (Table 2)", default=1.16e-2, gt=0)
+    inertia: Literal["table", "geometry"] = Field(
+        "table", description="'table': J_xx, J_yy, J_zz as given (Eq 36); 'geometry': from a slender body of "
+                             "length `length` and diameter W_body plus two point-mass wings at their CoP "
+                             "(J_xx, J_yy, J_zz are then not used)")
+    length: float = _unit("m", "body length along x, for inertia = 'geometry'", default=6e-2, gt=0)
+    wing_mass: float = _unit("kg", "mass of one wing, included in m_body, for inertia = 'geometry'", default=5e-6, ge=0)
 
     @model_validator(mode="after")
     def _check_span(self) -> Body:
         if self.R_0 <= self.W_body / 2:
             raise ValueError("R_0 must exceed W_body / 2: the CoP lies outboard of the wing root")
+        if self.inertia == "geometry":
+            if 2 * self.wing_mass >= self.m_body:
+                raise ValueError("two wings must weigh less than m_body")
         return self
+
+    @property
+    def inertia_diagonal(self) -> tuple[float, float, float]:
+        """(J_xx, J_yy, J_zz) [kg m^2]: as given, or from the stated geometry (docs/reproduction.md, section 11).
+
+        Geometry: a solid cylinder of mass m_body - 2 wing_mass, length ``length`` along x and diameter
+        W_body, and each wing a point mass at its CoP at phi = psi = 0, (U_0, +-R_0, H_0); moments about
+        the CoM of the whole.  Its product of inertia J_xz (about 1 % of J_xx) is dropped, as Eq 36 does."""
+        if self.inertia == "table":
+            return self.J_xx, self.J_yy, self.J_zz
+        m_w, m_b = self.wing_mass, self.m_body - 2 * self.wing_mass
+        r = self.W_body / 2
+        # the cylinder's centre sits where the whole's CoM is at the origin
+        cx, cz = -2 * m_w * self.U_0 / m_b, -2 * m_w * self.H_0 / m_b
+        wings = [(self.U_0, side * self.R_0, self.H_0) for side in (1, -1)]
+        jxx = m_b * (r * r / 2 + cz * cz) + sum(m_w * (y * y + z * z) for _, y, z in wings)
+        jyy = m_b * (self.length**2 / 12 + r * r / 4 + cx * cx + cz * cz) + sum(m_w * (x * x + z * z) for x, _, z in wings)
+        jzz = m_b * (self.length**2 / 12 + r * r / 4 + cx * cx) + sum(m_w * (x * x + y * y) for x, y, _ in wings)
+        return jxx, jyy, jzz
 
 
 class Controller(Section):
@@ -171,6 +202,8 @@ class Numerics(Section):
     flight_steps_per_cycle: int = _unit("1", "flights: wing-pitch RK4 steps per stroke cycle (at least the stable count)",
                                         default=200, ge=16, le=100000)
     wing_substeps: int = _unit("1", "flights: wing-pitch steps per body step (even)", default=10, ge=2, le=64, multiple_of=2)
+    span_nodes: int = _unit("1", "blade-element stations along the span of body-relative aerodynamics (a Gauss rule)",
+                            default=3, ge=1, le=12)
     max_cycles: int = _unit("1", "most stroke cycles run to reach the periodic state", default=60, ge=2, le=10000)
     periodic_tol: float = _unit(
         "rad", "periodic state reached when one cycle changes psi and psi'/omega by less", default=1e-8, gt=0
@@ -312,6 +345,8 @@ def load_params(
         config_text, origin = path.read_text(), f"--config {path}"
     if config_text:
         file_data = _read_toml(config_text, origin)
+        for section in FLIGHT_SECTIONS:  # what a flight meets, not what the vehicle is: scenario_config reads them
+            file_data.pop(section, None)
         _check_known(file_data, origin)
         data = _merge(data, file_data)
     if sets:

@@ -21,6 +21,7 @@ are leaves, so ``jax.grad`` and ``jax.vmap`` reach them through ``rollout``.
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any, NamedTuple
 
 import jax
@@ -31,6 +32,7 @@ from .body import euler_zxy, rotation_matrix
 from .controller import Measurement, Reference
 from .errors import InputError
 from .vehicle import Command, VehicleModel, VehicleState, flatten, multirate_step, unflatten
+from .wind import WindField, wind_at
 
 CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
 
@@ -75,6 +77,38 @@ class Plant:
     crash_cos_tilt: float   # cos of the tilt beyond which a flight has crashed
     steps_per_tick: int = dataclasses.field(metadata={"static": True})  # body steps per control tick
     substeps: int = dataclasses.field(metadata={"static": True})        # wing steps per body step
+    # sensors (docs/conventions.md, "Sensors"): the controller sees the state (latency_ticks +
+    # latency_fraction) ticks old, sampled every hold_ticks ticks and held in between
+    latency_ticks: int = dataclasses.field(default=0, metadata={"static": True})
+    hold_ticks: int = dataclasses.field(default=1, metadata={"static": True})
+    latency_fraction: float = dataclasses.field(default=0.0, metadata={"static": True})
+
+    def with_sensors(self, latency_s: float = 0.0, sample_rate_hz: float | None = None) -> Plant:
+        """This plant with a measurement latency [s] (0 to 1) and a sensor sample rate (None: every tick)."""
+        if not (math.isfinite(latency_s) and 0.0 <= latency_s <= 1.0):
+            raise InputError(f"latency_s: must be within [0, 1] s (got {latency_s})")
+        ticks = latency_s / self.dt
+        whole = math.floor(ticks + 1e-9)
+        hold = 1
+        if sample_rate_hz is not None:
+            ratio = 1.0 / (sample_rate_hz * self.dt) if sample_rate_hz > 0 else math.inf
+            hold = round(ratio) if math.isfinite(ratio) else 0
+            if not (hold >= 1 and abs(ratio - hold) < 1e-9):
+                raise InputError(f"sensor_rate_hz: must divide the control rate {1 / self.dt:g} Hz "
+                                 f"(e.g. {1 / self.dt / 2:g}, {1 / self.dt / 4:g}; got {sample_rate_hz})")
+        return dataclasses.replace(self, latency_ticks=whole, hold_ticks=hold,
+                                   latency_fraction=max(ticks - whole, 0.0) if ticks - whole > 1e-9 else 0.0)
+
+    @property
+    def has_sensor_state(self) -> bool:
+        return self.latency_ticks > 0 or self.latency_fraction != 0.0 or self.hold_ticks > 1
+
+
+class SensorState(NamedTuple):
+    """What delayed and held measurements need: the last true readings and the held one."""
+
+    history: jnp.ndarray  # (latency_ticks + 2, 6): true (position, angles) at this tick, the one before, ...
+    held: jnp.ndarray     # (6,) the reading the controller is shown between samples
 
 
 class FlightState(NamedTuple):
@@ -83,6 +117,7 @@ class FlightState(NamedTuple):
     vehicle: VehicleState
     controller: Any
     crash: jnp.ndarray  # CRASH_* code, sticky
+    sensor: SensorState | None = None  # set by rollout when the plant's sensors delay or hold
 
 
 class Record(NamedTuple):
@@ -100,6 +135,7 @@ class Record(NamedTuple):
     command_beta: jnp.ndarray
     measured_position: jnp.ndarray
     measured_angles: jnp.ndarray
+    wind: jnp.ndarray       # world frame, at the CoM [m/s]
     crash: jnp.ndarray      # CRASH_* code, sticky
     diagnostics: dict       # the controller's ``diagnostics(state)``, if it has one
 
@@ -157,10 +193,32 @@ def _checked_command(out) -> tuple[Any, Command]:
     return state, Command(as_float(k_rot), as_float(psi_0), as_float(beta))
 
 
+def truth(state: VehicleState):
+    """The true reading (6,): world position [m] and ZXY angles [rad]."""
+    return jnp.concatenate([state.body.position, jnp.stack(euler_zxy(state.body.attitude))])
+
+
 def measure(state: VehicleState, noise, time) -> Measurement:
-    """What the controller sees: position and ZXY angles, each with its noise sample added."""
-    return Measurement(state.body.position + noise[:3], jnp.stack(euler_zxy(state.body.attitude)) + noise[3:],
-                       time)
+    """What an ideal sensor shows the controller: position and ZXY angles, each with its noise sample added."""
+    reading = truth(state) + noise
+    return Measurement(reading[:3], reading[3:], time)
+
+
+def sensor_start(plant: Plant, state: VehicleState) -> SensorState:
+    """Sensors that have seen the vehicle as it is since forever (a flight starts in steady hover)."""
+    now = truth(state)
+    return SensorState(jnp.tile(now, (plant.latency_ticks + 2, 1)), now)
+
+
+def sense(plant: Plant, sensor: SensorState, state: VehicleState, noise, index) -> tuple[SensorState, Measurement]:
+    """Latency, sample and hold: the reading (latency_ticks + latency_fraction) ticks old, linear
+    between ticks, with this tick's noise (and bias) added, taken every hold_ticks ticks and held."""
+    history = jnp.concatenate([truth(state)[None], sensor.history[:-1]])
+    m, f = plant.latency_ticks, plant.latency_fraction
+    delayed = history[m] if f == 0.0 else (1.0 - f) * history[m] + f * history[m + 1]
+    sample = jnp.mod(index, plant.hold_ticks) == 0
+    held = jnp.where(sample, delayed + noise, sensor.held)
+    return SensorState(history, held), Measurement(held[:3], held[3:], index * plant.dt)
 
 
 def _crash_code(plant: Plant, state: VehicleState):
@@ -170,34 +228,42 @@ def _crash_code(plant: Plant, state: VehicleState):
 
 
 def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref, noise,
-         impulse: Impulse = NO_IMPULSE, checkpoint: bool = False) -> tuple[FlightState, Record]:
+         impulse: Impulse = NO_IMPULSE, checkpoint: bool = False, wind: WindField | None = None
+         ) -> tuple[FlightState, Record]:
     """One control tick: measure, command, clip, integrate.  After a crash the state is frozen.
 
-    ``checkpoint`` keeps only each body step's state for reverse mode (see :func:`rollout`)."""
+    ``checkpoint`` keeps only each body step's state for reverse mode (see :func:`rollout`);
+    ``wind`` is a world-frame wind field (:mod:`wingbeat.wind`), None for still air."""
     h = plant.dt / plant.steps_per_tick
     state, crash = flight.vehicle, flight.crash
-    m = measure(state, noise, index * plant.dt)
+    sensor = flight.sensor
+    if sensor is None:
+        m = measure(state, noise, index * plant.dt)
+    else:
+        sensor, m = sense(plant, sensor, state, noise, index)
     ctrl, cmd = _controller_step(controller, flight.controller, m, Reference(target, pitch_ref))
     cmd = clip_command(plant.limits, cmd)
     t = index * plant.dt + jnp.arange(plant.steps_per_tick) * h
     overlap = jnp.clip(jnp.minimum(t + h, impulse.start + impulse.duration)
                        - jnp.maximum(t, impulse.start), 0.0, h) / h  # exact impulse per step
 
+    field = None if wind is None else (lambda tt, position: wind_at(wind, tt, position))
+
     def substep(st, xs):
         ti, push = xs
         return multirate_step(plant.vehicle, ti, st, h, plant.substeps, cmd, tuple(push * impulse.force),
-                              tuple(push * impulse.torque), scan_substeps=checkpoint), None
+                              tuple(push * impulse.torque), scan_substeps=checkpoint, wind=field), None
 
     new, _ = lax.scan(jax.checkpoint(substep) if checkpoint else substep, flatten(state), (t, overlap))
     new = unflatten(new)
     b = state.body
     diagnostics = controller.diagnostics(ctrl) if hasattr(controller, "diagnostics") else {}
     rec = Record(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)), b.rates,
-                 state.beta, state.k_rot, state.psi_0, cmd.k_rot, cmd.psi_0, cmd.beta, m.position, m.angles, crash,
-                 diagnostics)
+                 state.beta, state.k_rot, state.psi_0, cmd.k_rot, cmd.psi_0, cmd.beta, m.position, m.angles,
+                 jnp.zeros(3) if field is None else jnp.stack(field(t[0], tuple(b.position))), crash, diagnostics)
     crash = jnp.where(crash == CRASH_NONE, _crash_code(plant, new), crash)
     new = jax.tree_util.tree_map(lambda a, b_: jnp.where(crash == CRASH_NONE, a, b_), new, state)
-    return FlightState(new, ctrl, crash), rec
+    return FlightState(new, ctrl, crash, sensor), rec
 
 
 def flight_state(controller, vehicle: VehicleState, trim: Command, position) -> FlightState:
@@ -206,8 +272,12 @@ def flight_state(controller, vehicle: VehicleState, trim: Command, position) -> 
 
 
 def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
-            impulse: Impulse = NO_IMPULSE, checkpoint: bool = False) -> Record:
+            impulse: Impulse = NO_IMPULSE, checkpoint: bool = False, wind: WindField | None = None) -> Record:
     """Fly ``len(inputs.pitch_ref)`` control ticks from ``initial``; one Record per tick.
+
+    ``wind`` is a world-frame wind field (:func:`wingbeat.wind.wind_field`), None for still air; a
+    plant with sensor latency or sample-and-hold (:meth:`Plant.with_sensors`) delays what the
+    controller sees, starting from sensors that saw the initial state for ever.
 
     A pure function of arrays: ``jax.jit``, ``jax.vmap`` and ``jax.grad`` apply (with respect to the
     plant's vehicle parameters, the controller's fields, the initial state and the inputs).
@@ -217,7 +287,9 @@ def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
     slowly (minutes even for a 0.5 s flight).  The numbers agree with the unrolled ones to rounding.
     """
     def body(flight, xs):
-        return tick(plant, controller, flight, *xs, impulse, checkpoint)
+        return tick(plant, controller, flight, *xs, impulse, checkpoint, wind)
+    if plant.has_sensor_state and initial.sensor is None:
+        initial = initial._replace(sensor=sensor_start(plant, initial.vehicle))
     n = inputs.pitch_ref.shape[0]
     xs = (jnp.arange(n, dtype=float), inputs.target, inputs.pitch_ref, inputs.noise)
     _, records = lax.scan(body, initial, xs)
@@ -225,5 +297,5 @@ def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
 
 
 __all__ = ["Measurement", "Reference", "Limits", "Inputs", "Impulse", "NO_IMPULSE", "Plant", "FlightState",
-           "Record", "clip_command", "measure", "tick", "flight_state", "rollout", "CRASH_NONE", "CRASH_TILT",
+           "Record", "SensorState", "clip_command", "measure", "sense", "tick", "flight_state", "rollout", "CRASH_NONE", "CRASH_TILT",
            "CRASH_DIVERGED"]

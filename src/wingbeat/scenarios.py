@@ -17,6 +17,7 @@ import xarray as xr
 
 from . import __version__
 from .controller import Mahjoubi2012
+from .errors import InputError
 from .flight import Setup, hover_command, initial_vehicle, plant, step_sizes
 from .params import Params
 from .plant import CRASH_TILT, Impulse, Inputs, Record, flight_state, rollout
@@ -52,10 +53,28 @@ def references(setup: Setup, scenario: Scenario) -> tuple[np.ndarray, np.ndarray
 
 
 def noise(setup: Setup, scenario: Scenario) -> np.ndarray:
-    """White measurement noise, (n, 6): position [m] then angles [rad]; a pure function of the seed."""
+    """What the sensors add, (n, 6): position [m] then angles [rad]; white noise (a pure function of
+    the seed) plus the constant bias."""
     rng = np.random.default_rng(scenario.seed)
     draw = rng.standard_normal((ticks(setup, scenario), 6))
-    return draw * np.array([scenario.noise_pos_mm * 1e-3] * 3 + [math.radians(scenario.noise_ang_deg)] * 3)
+    bias = np.concatenate([np.asarray(scenario.bias_pos_mm) * 1e-3, np.radians(scenario.bias_ang_deg)])
+    return draw * np.array([scenario.noise_pos_mm * 1e-3] * 3 + [math.radians(scenario.noise_ang_deg)] * 3) + bias
+
+
+def wind(setup: Setup, scenario: Scenario):
+    """The scenario's wind field (:mod:`wingbeat.wind`), seeded by its seed; None in still air."""
+    if not scenario.has_wind:
+        return None
+    from .wind import wind_field
+
+    return wind_field(scenario.wind_m_s, scenario.gust_m_s, scenario.gust_start_s, scenario.gust_length_s,
+                      scenario.turbulence_m_s, scenario.turbulence_scale_m, scenario.turbulence_speed_m_s,
+                      duration=scenario.duration_s, dt=setup.controller.dt, seed=scenario.seed)
+
+
+def flight_plant(setup: Setup, scenario: Scenario):
+    """The plant with the scenario's sensor latency and sample rate."""
+    return plant(setup).with_sensors(scenario.latency_s, scenario.sensor_rate_hz)
 
 
 def impulse(scenario: Scenario) -> Impulse:
@@ -75,12 +94,13 @@ def paper_controller(setup: Setup) -> Mahjoubi2012:
     return Mahjoubi2012(setup.controller, setup.window)
 
 
-def _fly(plant_, controller, vehicle, trim, inputs, impulse_):
+def _fly(plant_, controller, vehicle, trim, inputs, impulse_, wind_=None):
     """A flight from the trimmed hover at the origin: the controller's initial state is compiled in."""
-    return rollout(plant_, controller, flight_state(controller, vehicle, trim, jnp.zeros(3)), inputs, impulse_)
+    return rollout(plant_, controller, flight_state(controller, vehicle, trim, jnp.zeros(3)), inputs, impulse_,
+                   wind=wind_)
 
 
-_fly_batch = jax.vmap(_fly, in_axes=(None, None, None, None, 0, 0))
+_fly_batch = jax.vmap(_fly, in_axes=(None, None, None, None, 0, 0, 0))
 _compiled = {  # (batched, controller is a constant): the compiled flight
     (False, False): jax.jit(_fly), (True, False): jax.jit(_fly_batch),
     (False, True): jax.jit(_fly, static_argnums=1), (True, True): jax.jit(_fly_batch, static_argnums=1)}
@@ -102,8 +122,8 @@ def fly(setup: Setup, scenario: Scenario, controller=None) -> tuple[Record, floa
     """One flight (compiled), by default under the paper's controller: its records (numpy) and wall time."""
     controller = paper_controller(setup) if controller is None else controller
     begin = time.perf_counter()
-    rec = _compiled_flight(controller, False)(plant(setup), controller, *_start(setup), flight_inputs(setup, scenario),
-                                              impulse(scenario))
+    rec = _compiled_flight(controller, False)(flight_plant(setup, scenario), controller, *_start(setup),
+                                              flight_inputs(setup, scenario), impulse(scenario), wind(setup, scenario))
     rec = rec.numpy()
     return rec, time.perf_counter() - begin
 
@@ -120,11 +140,20 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
     controller = paper_controller(setup) if controller is None else controller
     n = len(scenarios)
     stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
-    args = (stack([flight_inputs(setup, sc) for sc in scenarios]), stack([impulse(sc) for sc in scenarios]))
+    plants = {(p.latency_ticks, p.hold_ticks, p.latency_fraction): p for p in (flight_plant(setup, sc) for sc in scenarios)}
+    if len(plants) > 1:
+        raise InputError("latency_s, sensor_rate_hz: the flights of one batch need the same sensor latency and rate")
+    winds = None
+    if any(sc.has_wind for sc in scenarios):
+        from .wind import wind_field
+
+        calm = wind_field(duration=scenarios[0].duration_s, dt=setup.controller.dt)  # beside windy flights
+        winds = stack([wind(setup, sc) if sc.has_wind else calm for sc in scenarios])
+    args = (stack([flight_inputs(setup, sc) for sc in scenarios]), stack([impulse(sc) for sc in scenarios]), winds)
     devices = jax.devices()
     if split and len(devices) > 1 and n % len(devices) == 0:
         args = jax.device_put(args, NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights")))
-    return _compiled_flight(controller, True)(plant(setup), controller, *_start(setup), *args).numpy()
+    return _compiled_flight(controller, True)(next(iter(plants.values())), controller, *_start(setup), *args).numpy()
 
 
 # --------------------------------------------------------------------------- summaries
@@ -242,6 +271,7 @@ def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record, co
         "pitch_ref_deg": (("time",), deg(pitch_ref), "deg", "pitch reference"),
         "measured_position": (("time", "axis"), rec.measured_position, "m", "position as the controller saw it"),
         "measured_angles_deg": (("time", "angle"), deg(rec.measured_angles), "deg", "angles as the controller saw them"),
+        "wind": (("time", "axis"), rec.wind, "m/s", "wind at the centre of mass, world frame"),
         "crash": (("time",), rec.crash.astype("i1"), "1", "0 flying, 1 tilted, 2 diverged"),
         **_diagnostic_variables(rec, controller),
     }

@@ -4,8 +4,9 @@ Both wings share the stroke phi = phi_0 cos(omega t) + beta (Eq 37); each has it
 (psi, psi') obeying Eq 29 with its own joint (k_rot, psi_0).  The commanded joint settings and
 stroke bias reach the vehicle through first-order "filter/actuator" lags (Fig 12), which are part
 of the continuous state.  Geometry (docs/conventions.md, "Wing geometry"): phi > 0 sweeps a wing
-forwards; the left wing is on +y.  The aerodynamics sees only the stroke motion (Section 3), not
-the body's own velocity or rates.
+forwards; the left wing is on +y.  As in the paper (Section 3) the aerodynamics sees only the
+stroke motion; with ``aero.body_relative`` each blade element sees its velocity through the air,
+the body's velocity and rotation and the wind included (docs/conventions.md, "Moving air").
 
 The integrators work on :class:`Flat`, the state as a tuple of scalars: written out component by
 component, a batch of flights then runs as a few fused elementwise loops per RK4 step.  Flights use
@@ -21,9 +22,10 @@ import jax
 import jax.numpy as jnp
 from jax import lax
 
-from .aero import wing_forces_trig
-from .body import BodyModel, BodyState, body_model, newton_euler
+from .aero import SpanRule, body_relative_forces, span_rule, wing_forces_trig
+from .body import BodyModel, BodyState, body_model, newton_euler, world_to_body
 from .params import Params
+from .planform import Planform
 from .wing import WingModel, pitch_acceleration, wing_model
 
 LEFT, RIGHT = 1.0, -1.0  # the sign of y of each wing
@@ -39,12 +41,16 @@ class VehicleModel(NamedTuple):
     beta_rate: float   # filter crossovers [rad/s]
     k_rate: float
     psi0_rate: float
+    span: SpanRule | None = None  # the blade-element stations when aero.body_relative, else None
 
 
 def vehicle_model(params: Params) -> VehicleModel:
     b, c = params.body, params.controller
+    span = None
+    if params.aero.body_relative:
+        span = span_rule(Planform.from_wing(params.wing), params.numerics.span_nodes)._replace(radius=params.wing.R_W)
     return VehicleModel(wing_model(params), body_model(params), b.H_0, b.U_0, b.W_body / 2,
-                        b.R_0 - b.W_body / 2, c.beta_crossover, c.k_crossover, c.psi0_crossover)
+                        b.R_0 - b.W_body / 2, c.beta_crossover, c.k_crossover, c.psi0_crossover, span)
 
 
 class VehicleState(NamedTuple):
@@ -126,12 +132,33 @@ class Actuators(NamedTuple):
     beta_dot: jnp.ndarray
 
 
-def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators):
+class AirMotion(NamedTuple):
+    """The body's motion through the air, body frame (tuples): what body-relative blade elements see."""
+
+    velocity: tuple  # CoM velocity relative to the air, v - R^T w [m/s]
+    rates: tuple     # omega [rad/s]
+
+
+def element_air(model: VehicleModel, side, sin_phi, cos_phi, air: AirMotion):
+    """(a_s, a_z, b_s, b_z) of :func:`wingbeat.aero.body_relative_forces` for one wing.
+
+    An element at distance x R_W from the wing root (U_0, side W/2, H_0) along the span
+    e = (sin phi, side cos phi, 0) moves through the air at V + omega x root + x R_W omega x e on
+    top of its stroke velocity; its parts along s = (cos phi, -side sin phi, 0) and z are
+    a + x R_W b, with omega x e . s = -side omega_z and omega x e . z = side omega_x cos phi - omega_y sin phi.
+    """
+    (vx, vy, vz), (p, q, r) = air
+    u0, y0, h0 = model.U_0, side * model.half_width, model.H_0
+    ax, ay, az = vx + q * h0 - r * y0, vy + r * u0 - p * h0, vz + p * y0 - q * u0  # V + omega x root
+    return (ax * cos_phi - side * ay * sin_phi, az, -side * r, side * p * cos_phi - q * sin_phi)
+
+
+def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators, air: AirMotion | None = None):
     """Eq 29 for both wings and their total force and moment on the body (Eqs 34-35).
 
     ``pitch`` is ((psi, psi') left, (psi, psi') right); returns its time derivative and the wrench
-    (force, moment), body frame.  The wings see only the stroke (Section 3), so nothing here depends
-    on the body's state.
+    (force, moment), body frame.  The paper's wings see only the stroke (Section 3); with body-relative
+    aerodynamics (``model.span`` set) they also see ``air``, the body's motion through the air.
     """
     w = model.wing
     phi = w.phi_0 * jnp.cos(w.omega * t) + act.beta  # Eq 37
@@ -140,7 +167,12 @@ def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators):
     force, torque, rates = [0.0] * 3, [0.0] * 3, []
     for side, (psi, psi_dot), k_rot, psi_0 in zip((LEFT, RIGHT), pitch, act.k_rot, act.psi_0):
         sin_psi, cos_psi = jnp.sin(psi), jnp.cos(psi)
-        f = wing_forces_trig(w, sin_psi, cos_psi, psi_dot, phi_dot)
+        if model.span is None:
+            f = wing_forces_trig(w, sin_psi, cos_psi, psi_dot, phi_dot)
+        else:
+            still = AirMotion((0.0,) * 3, (0.0,) * 3) if air is None else air
+            f = body_relative_forces(w, model.span, sin_psi, cos_psi, psi_dot, phi_dot,
+                                     element_air(model, side, sin_phi, cos_phi, still))
         wf, wm = wing_wrench(model, side, sin_phi, cos_phi, sin_psi, cos_psi, f.lift, f.thrust)
         force = [a + b for a, b in zip(force, wf)]
         torque = [a + b for a, b in zip(torque, wm)]
@@ -152,19 +184,34 @@ def _pitch(s: Flat):
     return ((s.left.psi, s.left.psi_dot), (s.right.psi, s.right.psi_dot))
 
 
-def _body_derivative(model: VehicleModel, body, wrench, ext_force, ext_torque):
+def body_wind(wind, t, body):
+    """The wind at the CoM seen in the body frame (a tuple), or None in still air.
+
+    ``wind(t, position)`` is a world-frame wind field (:mod:`wingbeat.wind`); ``body`` is
+    (position, velocity, attitude, rates)."""
+    return None if wind is None else world_to_body(body[2], wind(t, body[0]))
+
+
+def air_motion(body, wind_b) -> AirMotion:
+    """The body's motion through the air from its state and the body-frame wind (None: still air)."""
+    v = body[1] if wind_b is None else tuple(a - b for a, b in zip(body[1], wind_b))
+    return AirMotion(v, body[3])
+
+
+def _body_derivative(model: VehicleModel, body, wrench, ext_force, ext_torque, wind_b=None):
     """d/dt of body = (position, velocity, attitude, rates) under the wings' wrench and an external one."""
     force = [a + b for a, b in zip(wrench[0], ext_force)]
     torque = [a + b for a, b in zip(wrench[1], ext_torque)]
-    return newton_euler(model.body, body[1], body[2], body[3], force, torque)
+    return newton_euler(model.body, body[1], body[2], body[3], force, torque, wind_b)
 
 
-def derivative(model: VehicleModel, t, s: Flat, cmd: Command, ext_force, ext_torque) -> Flat:
+def derivative(model: VehicleModel, t, s: Flat, cmd: Command, ext_force, ext_torque, wind=None) -> Flat:
     """d/dt of the whole vehicle: actuator lags, both pitch ODEs (Eq 29) and the body (Eqs 32-33)."""
     beta_dot = model.beta_rate * (cmd.beta - s.beta)
     act = Actuators((s.left.k_rot, s.right.k_rot), (s.left.psi_0, s.right.psi_0), s.beta, beta_dot)
-    pitch, wrench = pitch_and_wrench(model, t, _pitch(s), act)
-    p_dot, v_dot, q_dot, om_dot = _body_derivative(model, s[:4], wrench, ext_force, ext_torque)
+    wind_b = body_wind(wind, t, s[:4])
+    pitch, wrench = pitch_and_wrench(model, t, _pitch(s), act, air_motion(s[:4], wind_b))
+    p_dot, v_dot, q_dot, om_dot = _body_derivative(model, s[:4], wrench, ext_force, ext_torque, wind_b)
     lags = [Wing(*rate, model.k_rate * (cmd.k_rot[i] - wing.k_rot), model.psi0_rate * (cmd.psi_0[i] - wing.psi_0))
             for i, (rate, wing) in enumerate(zip(pitch, (s.left, s.right)))]
     return Flat(p_dot, v_dot, q_dot, om_dot, lags[0], lags[1], beta_dot)
@@ -184,12 +231,13 @@ def _normalised(s: Flat) -> Flat:
     return s._replace(attitude=(w / norm, x / norm, y / norm, z / norm))
 
 
-def rk4_step(model: VehicleModel, t, s: Flat, h, cmd: Command, ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3) -> Flat:
+def rk4_step(model: VehicleModel, t, s: Flat, h, cmd: Command, ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3,
+             wind=None) -> Flat:
     """One classical RK4 step of the whole vehicle; the quaternion is renormalised afterwards.
 
     The reference for :func:`multirate_step`, which the flights use."""
     def f(tt, ss):
-        return derivative(model, tt, ss, cmd, ext_force, ext_torque)
+        return derivative(model, tt, ss, cmd, ext_force, ext_torque, wind)
 
     k1 = f(t, s)
     k2 = f(t + 0.5 * h, _axpy(0.5 * h, k1, s))
@@ -199,7 +247,7 @@ def rk4_step(model: VehicleModel, t, s: Flat, h, cmd: Command, ext_force=(0.0,) 
 
 
 def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Command,
-                   ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3, scan_substeps: bool = False) -> Flat:
+                   ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3, scan_substeps: bool = False, wind=None) -> Flat:
     """One body step h: the wing pitch in ``substeps`` (even) classical RK4 steps, then the body in one.
 
     The wings do not depend on the body, so they run first, at the short step their stiff pitch
@@ -210,9 +258,26 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
 
     The wing substeps are unrolled (fastest to run); ``scan_substeps`` runs the same substep in a
     ``lax.scan`` instead, a graph ``substeps`` times smaller, which reverse mode compiles far faster.
+
+    ``wind(t, position)`` is a world-frame wind field or None; the body's drag sees it at each of its
+    stages.  Body-relative wings (``model.span`` set) need the body's motion through the air during
+    the wing substeps, before the body step is taken: it is extrapolated linearly from the step's
+    start, with the body's acceleration there (the wings' wrench at t gives it), so that the
+    coupling error is second order in h, like the rest of the step.
     """
     hw = h / substeps
     sides = (s.left, s.right)
+    b = s[:4]  # position, velocity, attitude, rates
+
+    def body(tt, b, wrench, wb=None):
+        wb = body_wind(wind, tt, b) if wb is None else wb
+        return _body_derivative(model, b, wrench, ext_force, ext_torque, wb)
+
+    wind_b = body_wind(wind, t, b)
+    air_at = None
+    if model.span is not None:
+        air0 = air_motion(b, wind_b)
+        still_air = lambda sigma: air0  # noqa: E731  (for the wrench at t itself)
 
     def actuators(sigma):
         """The lagged joints and bias sigma after the step's start."""
@@ -224,8 +289,24 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
                          tuple(toward(w.psi_0, cmd.psi_0[i], model.psi0_rate) for i, w in enumerate(sides)),
                          beta, model.beta_rate * (cmd.beta - beta))
 
-    def f(j, y, act):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
-        return pitch_and_wrench(model, t + j * 0.5 * hw, y, act)
+    def f(j, y, act, air_of=None):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
+        air_of = air_of or air_at
+        return pitch_and_wrench(model, t + j * 0.5 * hw, y, act, None if air_of is None else air_of(j * 0.5 * hw))
+
+    k1_body = None
+    if model.span is not None:
+        k1_body = body(t, b, f(0, _pitch(s), actuators(0.0), still_air)[1], wind_b)
+        accel = k1_body[1]
+        if wind_b is not None:
+            # d/dt (v - R^T w) = v' - R^T w' + omega x (R^T w): the wind's own change, and the body turning in it
+            wind_rate = tuple((e - w) / h for e, w in zip(body_wind(wind, t + h, b), wind_b))
+            (p, q, r), (wx, wy, wz) = b[3], wind_b
+            turning = (q * wz - r * wy, r * wx - p * wz, p * wy - q * wx)
+            accel = tuple(a - w + c for a, w, c in zip(accel, wind_rate, turning))
+
+        def air_at(sigma):
+            return AirMotion(tuple(v + sigma * a for v, a in zip(air0.velocity, accel)),
+                             tuple(r + sigma * d for r, d in zip(air0.rates, k1_body[3])))
 
     def wing_step(i, pitch, acts):
         """RK4 substep i from ``pitch``, with the actuator states at its start, middle and end."""
@@ -253,14 +334,10 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         end = acts[-1]
     wrenches.append(f(2 * substeps, pitch, end)[1])
 
-    def body(b, wrench):
-        return _body_derivative(model, b, wrench, ext_force, ext_torque)
-
-    b = s[:4]  # position, velocity, attitude, rates
-    k1 = body(b, wrenches[0])
-    k2 = body(_axpy(0.5 * h, k1, b), wrenches[1])
-    k3 = body(_axpy(0.5 * h, k2, b), wrenches[1])
-    k4 = body(_axpy(h, k3, b), wrenches[2])
+    k1 = body(t, b, wrenches[0], wind_b) if k1_body is None else k1_body
+    k2 = body(t + 0.5 * h, _axpy(0.5 * h, k1, b), wrenches[1])
+    k3 = body(t + 0.5 * h, _axpy(0.5 * h, k2, b), wrenches[1])
+    k4 = body(t + h, _axpy(h, k3, b), wrenches[2])
     wings = [Wing(*p, k, p0) for p, k, p0 in zip(pitch, end.k_rot, end.psi_0)]
     return _normalised(Flat(*_rk4_combine(b, k1, k2, k3, k4, h), wings[0], wings[1], end.beta))
 
