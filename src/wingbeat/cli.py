@@ -165,7 +165,8 @@ SCENARIO_OPTIONS = {"target_m": "--target", "noise_pos_mm": "--noise-pos", "nois
 STUDY_OPTIONS = {"config_toml": "--config", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
                  "impulse_force_N": "--impulse-force", "impulse_torque_Nm": "--impulse-torque",
                  "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario",
-                 "controller": "--controller"}
+                 "controller": "--controller", "wind_m_s": "--gust/--turbulence", "direction_deg": "--direction",
+                 "gust_start_s": "--gust-start", "gust_length_s": "--gust-length"}
 
 
 def _vector(text: Optional[str], option: str = "--target", unit: str = "m"):
@@ -295,6 +296,7 @@ def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_
     typer.echo(f"wrote {out}/results.nc, summary.json, success.png ({config.flights} flights)")
     for row in summary.get("pairs", [summary.get("overall")]):
         label = (f"noise {row['noise_pos_mm']:g} mm / {row['noise_ang_deg']:g} deg" if "noise_pos_mm" in row
+                 else f"wind {row['wind_m_s']:g} m/s towards {row['direction_deg']:g} deg" if "wind_m_s" in row
                  else "all impulses")
         med = row["median_arrival_s"]
         lo, hi = row["success_ci95"]
@@ -339,6 +341,38 @@ def study_perturbation(
                duration_s=duration, impulse_force_N=parse_span(impulse_force, "--impulse-force"),
                impulse_torque_Nm=parse_span(impulse_torque, "--impulse-torque"), preset=preset,
                sets=tuple(set_ or ()), chunk_size=chunk_size, controller=controller)
+
+
+@study_app.command("wind")
+def study_wind(
+    ctx: typer.Context,
+    runs: RunsOpt, out: StudyOut,
+    gust: Annotated[Optional[str], typer.Option("--gust", help="1-cosine gust peaks M/S,M/S,...")] = None,
+    turbulence: Annotated[Optional[str], typer.Option("--turbulence", help="Dryden intensities M/S,M/S,... (instead of --gust)")] = None,
+    direction: Annotated[str, typer.Option("--direction", help="horizontal headings DEG,DEG,... from +x towards +y")] = "0",
+    gust_start: Annotated[float, typer.Option("--gust-start", help="gust start (s)")] = 2.0,
+    gust_length: Annotated[float, typer.Option("--gust-length", help="gust length (s)")] = 0.5,
+    scenario: Annotated[str, typer.Option("--scenario", help="perturbation (hover, no blow) or target-seek")] = "perturbation",
+    noise_pos: Annotated[float, typer.Option("--noise-pos", help="position noise, standard deviation (mm)")] = 0.0,
+    noise_ang: Annotated[float, typer.Option("--noise-ang", help="angle noise, standard deviation (deg)")] = 0.0,
+    seed: SeedOpt = 0, duration: DurationOpt = 6.0,
+    preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+    controller: ControllerOpt = "mahjoubi2012", workers: WorkersOpt = None, scheduler: SchedulerOpt = None,
+    force: ForceOpt = False, chunk_size: ChunkOpt = 32,
+) -> None:
+    """Success (and hold within 5 cm) over gust peak or turbulence intensity and direction."""
+    from .study import parse_levels
+
+    if (gust is None) == (turbulence is None):
+        raise InputError("--gust, --turbulence: give one of them (the levels to study)")
+    levels = parse_levels(gust if gust is not None else turbulence, "--gust" if gust is not None else "--turbulence")
+    if any(v < 0 for v in levels):
+        raise InputError(f"{'--gust' if gust is not None else '--turbulence'}: levels must be >= 0 (got {levels})")
+    _run_study(ctx, out, workers, scheduler, force, config, kind="wind", scenario=scenario, runs=runs, seed=seed,
+               duration_s=duration, disturbance="gust" if gust is not None else "turbulence", wind_m_s=levels,
+               direction_deg=parse_levels(direction, "--direction"), gust_start_s=gust_start, gust_length_s=gust_length,
+               noise_pos_mm=(noise_pos,), noise_ang_deg=(noise_ang,), preset=preset, sets=tuple(set_ or ()),
+               chunk_size=chunk_size, controller=controller)
 
 
 @app.command()

@@ -186,8 +186,27 @@ def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
 
 
 def study_figure(ds: xr.Dataset, summary: dict, kind: str, path: Path) -> Path:
-    """success.png: success rate over the noise grid, or recovery rate and time over impulse size."""
-    if kind == "noise":
+    """success.png: success rate over the noise grid, over wind level and direction, or recovery rate
+    and time over impulse size."""
+    if kind == "wind":
+        fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True)
+        for key, ax, what in (("success", axes[0], "arrived within 5 cm by the end"),
+                              ("held", axes[1], "held within 5 cm throughout")):
+            for heading in sorted({p["direction_deg"] for p in summary["pairs"]}):
+                rows = [p for p in summary["pairs"] if p["direction_deg"] == heading]
+                level = np.array([p["wind_m_s"] for p in rows])
+                rate = np.array([p[f"{key}_rate"] for p in rows])
+                ci = np.array([p[f"{key}_ci95"] for p in rows])
+                ax.errorbar(level, rate, yerr=[rate - ci[:, 0], ci[:, 1] - rate], fmt="o-", capsize=3,
+                            label=f"towards {heading:g} deg")
+            ax.set_xlabel(f"{summary['disturbance']} {'peak' if summary['disturbance'] == 'gust' else 'intensity'} [m/s]")
+            ax.set_title(what, fontsize=10)
+            ax.set_ylim(-0.05, 1.05)
+            ax.grid(alpha=0.3)
+        axes[0].set_ylabel("rate (95 % Wilson interval)")
+        axes[1].legend(fontsize=8)
+        fig.suptitle(f"{summary['scenario']} in wind: {summary['runs']} runs per cell", fontsize=10)
+    elif kind == "noise":
         pos = sorted({p["noise_pos_mm"] for p in summary["pairs"]})
         ang = sorted({p["noise_ang_deg"] for p in summary["pairs"]})
         grid = np.full((len(ang), len(pos)), np.nan)

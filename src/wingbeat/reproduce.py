@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from . import __version__
+from . import __version__, wind_report
 from .calibrate import CONDITIONS, calibrate_section4
 from .forcemap import force_map, point_forces, stroke_history
 from .params import load_params, with_overrides
@@ -293,8 +293,10 @@ def run(out: Path, log=print) -> Path:
     noise, at_paper = noise_section(out, log)
     flights = flight_section(out, at_paper, log)
     sensitivity = sensitivity_section(out, log)
+    moving_air = wind_report.section(out, log)
     text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile, loo=loo,
-                         flights=flights, noise=noise, sensitivity=sensitivity, seconds=time.perf_counter() - t0)
+                         flights=flights, noise=noise, sensitivity=sensitivity, moving_air=moving_air,
+                         seconds=time.perf_counter() - t0)
     write_text(text, out / "report.md")
     log(f"wrote {out / 'report.md'}")
     return out / "report.md"
@@ -350,6 +352,10 @@ What each reading of Table 2 does to the turns: docs/reproduction.md, section 8.
 Chart: `sensitivity/tornado.png`.  The 7.4 rates here use few seeds (wide intervals); the full version,
 100 seeds per variant: `wingbeat sensitivity --out results/sensitivity-full --workers 2`.  Which conclusions
 are robust: docs/reproduction.md, section 9.
+
+## Moving air: passive damping, a physically consistent vehicle, gusts
+
+{moving_air}
 
 ## Files
 

@@ -49,6 +49,7 @@ class Scenario(BaseModel):
     turbulence_m_s: float = Field(0.0, ge=0, le=20)
     turbulence_scale_m: float = Field(1.0, gt=0, le=1000)
     turbulence_speed_m_s: float = Field(1.0, gt=0, le=100)
+    turbulence_heading_deg: float = Field(0.0, ge=-360, le=360)  # where the frozen field travels, without steady wind
     # sensors (applied only to what the controller sees)
     latency_s: float = Field(0.0, ge=0, le=1)
     sensor_rate_hz: float | None = Field(None, gt=0)

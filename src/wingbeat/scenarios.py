@@ -69,7 +69,8 @@ def wind(setup: Setup, scenario: Scenario):
 
     return wind_field(scenario.wind_m_s, scenario.gust_m_s, scenario.gust_start_s, scenario.gust_length_s,
                       scenario.turbulence_m_s, scenario.turbulence_scale_m, scenario.turbulence_speed_m_s,
-                      duration=scenario.duration_s, dt=setup.controller.dt, seed=scenario.seed)
+                      duration=scenario.duration_s, dt=setup.controller.dt, seed=scenario.seed,
+                      heading_deg=scenario.turbulence_heading_deg)
 
 
 def flight_plant(setup: Setup, scenario: Scenario):

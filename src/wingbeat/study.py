@@ -37,7 +37,7 @@ class StudyConfig(BaseModel):
 
     model_config = ConfigDict(extra="forbid", frozen=True)
 
-    kind: Literal["noise", "perturbation"]
+    kind: Literal["noise", "perturbation", "wind"]
     scenario: Literal["hover-takeoff", "pitch-tracking", "target-seek", "perturbation"]
     runs: int = Field(ge=1, le=1_000_000)
     seed: int = Field(ge=0)
@@ -46,6 +46,12 @@ class StudyConfig(BaseModel):
     noise_ang_deg: tuple[float, ...] = (0.0,)
     impulse_force_N: tuple[float, float] = (0.0, 0.0)
     impulse_torque_Nm: tuple[float, float] = (0.0, 0.0)
+    # wind studies: a grid of gust peaks (or turbulence intensities) and horizontal directions
+    disturbance: Literal["gust", "turbulence"] = "gust"
+    wind_m_s: tuple[float, ...] = (0.0,)        # gust peak or turbulence intensity levels [m/s]
+    direction_deg: tuple[float, ...] = (0.0,)   # the gust's (or the frozen turbulence's travel) heading, from +x
+    gust_start_s: float = Field(2.0, ge=0)
+    gust_length_s: float = Field(0.5, gt=0)
     preset: str = "mahjoubi2012"
     config_toml: str = ""  # the text of a --config file
     sets: tuple[str, ...] = ()
@@ -61,6 +67,13 @@ class StudyConfig(BaseModel):
             raise ValueError("noise levels must be finite and >= 0")
         return v
 
+    @field_validator("wind_m_s", "direction_deg")
+    @classmethod
+    def _wind_levels(cls, v):
+        if len(v) == 0 or not all(math.isfinite(x) for x in v):
+            raise ValueError("give at least one finite level")
+        return v
+
     @field_validator("impulse_force_N", "impulse_torque_Nm")
     @classmethod
     def _range(cls, v):
@@ -71,11 +84,14 @@ class StudyConfig(BaseModel):
 
     @property
     def pairs(self) -> list[tuple[float, float]]:
+        """The grid's cells: (position, angle) noise levels, or (wind level, direction) for a wind study."""
+        if self.kind == "wind":
+            return [(w, d) for w in self.wind_m_s for d in self.direction_deg]
         return [(p, a) for p in self.noise_pos_mm for a in self.noise_ang_deg]
 
     @property
     def flights(self) -> int:
-        return self.runs * (len(self.pairs) if self.kind == "noise" else 1)
+        return self.runs * (1 if self.kind == "perturbation" else len(self.pairs))
 
     @property
     def chunks(self) -> int:
@@ -107,7 +123,14 @@ def _direction(rng) -> np.ndarray:
 def flight_table(config: StudyConfig) -> dict[str, np.ndarray]:
     """One row per flight: its index and what varies (noise levels and seed, or the impulse)."""
     rows = []
-    if config.kind == "noise":
+    if config.kind == "wind":
+        for level, heading in config.pairs:
+            for r in range(config.runs):
+                rows.append({"wind_m_s": level, "direction_deg": heading, "run": r,
+                             "flight_seed": _seed(config.seed, _bits(level), _bits(heading), r),
+                             "noise_pos_mm": config.noise_pos_mm[0], "noise_ang_deg": config.noise_ang_deg[0],
+                             "impulse_force": np.zeros(3), "impulse_torque": np.zeros(3)})
+    elif config.kind == "noise":
         for pos, ang in config.pairs:  # seeds from the pair's values, not its place: other levels change nothing
             for r in range(config.runs):
                 rows.append({"noise_pos_mm": pos, "noise_ang_deg": ang, "run": r,
@@ -126,10 +149,19 @@ def flight_table(config: StudyConfig) -> dict[str, np.ndarray]:
 def _scenario(config: StudyConfig, table, i: int):
     from .scenarios import make_scenario
 
+    wind = {}
+    if config.kind == "wind":
+        level, heading = float(table["wind_m_s"][i]), math.radians(float(table["direction_deg"][i]))
+        direction = (math.cos(heading), math.sin(heading), 0.0)
+        if config.disturbance == "gust":
+            wind = {"gust_m_s": tuple(level * c for c in direction), "gust_start_s": config.gust_start_s,
+                    "gust_length_s": config.gust_length_s}
+        else:
+            wind = {"turbulence_m_s": level, "turbulence_heading_deg": float(table["direction_deg"][i])}
     return make_scenario(name=config.scenario, duration_s=config.duration_s,
                          noise_pos_mm=float(table["noise_pos_mm"][i]), noise_ang_deg=float(table["noise_ang_deg"][i]),
                          seed=int(table["flight_seed"][i]), impulse_force_N=tuple(table["impulse_force"][i]),
-                         impulse_torque_Nm=tuple(table["impulse_torque"][i]))
+                         impulse_torque_Nm=tuple(table["impulse_torque"][i]), **wind)
 
 
 @lru_cache(maxsize=4)
@@ -166,14 +198,26 @@ def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
     controller = make_controller(config.controller, params)
     rec = fly_batch(s, scenarios, split=False, controller=controller)  # one device: a split batch can differ in the last bit
     out = {k: [] for k in ("final_error_m", "arrival_time_s", "max_abs_roll_deg", "max_abs_pitch_deg", "crashed")}
+    if config.kind == "wind":
+        out["max_error_m"] = []  # the largest distance from the target after it was set: "held within 5 cm"
     for j in range(len(index)):
         summary = summarize(s, scenarios[j], rec.at(j), 0.0)
+        if config.kind == "wind":
+            summary["max_error_m"] = _max_error(s, scenarios[j], rec.at(j))
         for k in out:
             value = summary[k]
             out[k].append(np.nan if value is None else value)
     result = {k: np.asarray(v, dtype=bool if k == "crashed" else float) for k, v in out.items()}
     result["flight"] = index
     return result
+
+
+def _max_error(setup, scenario, rec) -> float:
+    from .scenarios import references, times
+
+    target, _ = references(setup, scenario)
+    after = times(setup, scenario) >= (scenario.event_time_s if scenario.name in ("hover-takeoff", "target-seek") else 0.0)
+    return float(np.linalg.norm(rec.position[after] - target[after], axis=-1).max())
 
 
 def _chunk_path(folder: Path, chunk: int) -> Path:
@@ -318,6 +362,11 @@ def finish(folder: Path, config: StudyConfig) -> dict:
         impulse_force_N=(("flight", "axis"), table["impulse_force"], {"units": "N", "frame": "body"}),
         impulse_torque_Nm=(("flight", "axis"), table["impulse_torque"], {"units": "N m", "frame": "body"}),
         axis=["x", "y", "z"])
+    if config.kind == "wind":
+        ds = ds.assign_coords(wind_m_s=("flight", table["wind_m_s"], {"units": "m/s", "disturbance": config.disturbance}),
+                              direction_deg=("flight", table["direction_deg"], {"units": "deg"}))
+        ds["max_error_m"].attrs["units"] = "m"
+        ds["held"] = (("flight",), ((ds.max_error_m.values < SUCCESS_RADIUS) & (ds.crashed.values == 0)).astype("i1"))
     ds["success"] = (("flight",), (np.isfinite(ds.arrival_time_s.values) & (ds.crashed.values == 0)).astype("i1"))
     for name, unit in (("final_error_m", "m"), ("arrival_time_s", "s"), ("max_abs_roll_deg", "deg"),
                        ("max_abs_pitch_deg", "deg")):
@@ -344,6 +393,16 @@ def _stats(sub: xr.Dataset) -> dict:
             "p95_arrival_s": float(np.percentile(times, 95)) if len(times) else None}
 
 
+def _held_stats(sub: xr.Dataset) -> dict:
+    """The rate of flights held within 5 cm of the target throughout, with its 95 % Wilson interval."""
+    from scipy.stats import binomtest
+
+    held = sub.held.values.astype(bool)
+    ci = binomtest(int(held.sum()), len(held)).proportion_ci(confidence_level=0.95, method="wilson")
+    return {"held_rate": float(held.mean()), "held_ci95": [float(ci.low), float(ci.high)],
+            "median_max_error_m": float(np.median(sub.max_error_m.values))}
+
+
 def summarize_study(ds: xr.Dataset, config: StudyConfig) -> dict:
     out = {"kind": config.kind, "scenario": config.scenario, "flights": config.flights, "runs": config.runs,
            "seed": config.seed, "success": ds.attrs["success"]}
@@ -351,6 +410,13 @@ def summarize_study(ds: xr.Dataset, config: StudyConfig) -> dict:
         out["pairs"] = [{"noise_pos_mm": p, "noise_ang_deg": a,
                          **_stats(ds.where((ds.noise_pos_mm == p) & (ds.noise_ang_deg == a), drop=True))}
                         for p, a in config.pairs]
+    elif config.kind == "wind":
+        out["disturbance"] = config.disturbance
+        out["pairs"] = []
+        for w, d in config.pairs:
+            sub = ds.where((ds.wind_m_s == w) & (ds.direction_deg == d), drop=True)
+            out["pairs"].append({"wind_m_s": w, "direction_deg": d, **_stats(sub),
+                                 **_held_stats(sub)})
     else:
         force = np.linalg.norm(ds.impulse_force_N.values, axis=1)
         edges = np.linspace(*config.impulse_force_N, 6) if config.impulse_force_N[1] > config.impulse_force_N[0] else None

@@ -95,12 +95,14 @@ def dryden_series(sigma: float, scale: float, speed: float, dt: float, n: int, r
 
 def wind_field(steady=(0.0, 0.0, 0.0), gust_peak=(0.0, 0.0, 0.0), gust_start: float = 0.0, gust_length: float = 0.0,
                sigma: float = 0.0, scale: float = 1.0, speed: float = 1.0, duration: float = 10.0, dt: float = 0.01,
-               seed: int = 0, margin_m: float = 5.0) -> WindField:
+               seed: int = 0, margin_m: float = 5.0, heading_deg: float = 0.0) -> WindField:
     """A WindField; the turbulence covers ``duration`` plus ``margin_m`` of travel each way.
 
-    The advection runs along the steady wind when there is one, else along +x, at ``speed``."""
+    The frozen turbulence travels along the steady wind when there is one, else horizontally at
+    ``heading_deg`` from +x (towards +y), at ``speed``."""
     steady = np.asarray(steady, float)
-    direction = steady if np.linalg.norm(steady) > 0 else np.array([1.0, 0.0, 0.0])
+    heading = math.radians(heading_deg)
+    direction = steady if np.linalg.norm(steady) > 0 else np.array([math.cos(heading), math.sin(heading), 0.0])
     advection = speed * direction / np.linalg.norm(direction)
     extra = margin_m / speed
     n = math.ceil((duration + 2 * extra) / dt) + 1
