@@ -202,6 +202,32 @@ def bench_flight():
     print(f"  {n} flights, vmap, {len(jax.devices())} devices  {sharded:8.2f} s   -> {n * 6 / sharded:,.0f} vehicle-s per s")
 
 
+def bench_moving_air(n=256):
+    """What body-relative blade elements and Dryden turbulence cost, against today's flight, same run."""
+    from wingbeat import flight as F
+    from wingbeat import scenarios as S
+    from wingbeat.params import with_dotted
+
+    paper = load_params()
+    variants = [("paper's wings, still air (baseline)", paper, {}),
+                ("paper's wings, turbulence 0.3 m/s", paper, {"turbulence_m_s": 0.3}),
+                ("body-relative wings, still air", with_dotted(paper, {"aero.body_relative": True}), {}),
+                ("body-relative wings, turbulence", with_dotted(paper, {"aero.body_relative": True}), {"turbulence_m_s": 0.3})]
+    print(f"moving air: 6 s target-seek, one flight and {n} flights (vmap, 1 device), default preset")
+    base = None
+    for label, params, fields in variants:
+        setup = F.setup(params)
+        one = S.make_scenario(name="target-seek", **fields)
+        S.fly(setup, one)
+        single = best_of(lambda: S.fly(setup, one))
+        batch = [S.make_scenario(name="target-seek", seed=i, **fields) for i in range(n - 1)]  # odd: one device
+        S.fly_batch(setup, batch)
+        many = best_of(lambda: S.fly_batch(setup, batch), repeats=2) * n / (n - 1)
+        base = base or (single, many)
+        print(f"  {label:40s} {single * 1e3:7.1f} ms ({single / base[0] - 1:+.0%})   {n}: {many:6.2f} s "
+              f"({many / base[1] - 1:+.0%})")
+
+
 def bench_study(tmp):
     """Flights per second of noise studies (target-seek, 6 s, 2 mm / 1 deg) in-process and on 2 Dask workers."""
     from wingbeat.study import make_config, run_study
@@ -359,15 +385,20 @@ if __name__ == "__main__":
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--processes", action="store_true", help="only the whole-process timings")
     parser.add_argument("--reproduce", action="store_true", help="also time `wingbeat reproduce`, cold and warm (minutes)")
+    parser.add_argument("--moving-air", action="store_true", help="only the cost of body-relative wings and turbulence")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
     with tempfile.TemporaryDirectory() as tmp:
-        bench_processes(tmp, reproduce=args.reproduce)
-        if not args.processes:
+        if args.moving_air:
+            bench_moving_air()
+        else:
+            bench_processes(tmp, reproduce=args.reproduce)
+        if not (args.processes or args.moving_air):
             os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
             bench_force_map()
             bench_flight()
             bench_gradient()
             bench_envs()
+            bench_moving_air()
             bench_study(tmp)

@@ -126,3 +126,21 @@ def test_unwritable_folder_is_refused(tmp_path, capsys):
     code = main(["study", "noise", "--noise-pos", "0", "--noise-ang", "0", "--runs", "1",
                  "--out", str(blocker / "study")])
     assert code == 2 and "--out" in capsys.readouterr().err
+
+
+def test_wind_study_resumes_on_dask_with_the_same_numbers(tmp_path):
+    """A wind study, one chunk lost and recomputed on a Dask cluster, equals the whole study in-process;
+    stronger gusts push the hovering vehicle further."""
+    config = make_config(kind="wind", scenario="perturbation", runs=1, seed=2, duration_s=1.6, wind_m_s=(0.0, 0.5, 1.0),
+                         direction_deg=(90.0,), gust_start_s=0.5, gust_length_s=0.5, chunk_size=2)
+    run_study(tmp_path / "w", config, progress=False, log=lambda m: None)
+    whole = _arrays(tmp_path / "w")
+    (tmp_path / "w" / "chunks" / "chunk-00001.nc").unlink()
+    (tmp_path / "w" / "results.nc").unlink()
+    run_study(tmp_path / "w", config, workers=1, progress=False, log=lambda m: None)
+    again = _arrays(tmp_path / "w")
+    for name in whole:
+        np.testing.assert_array_equal(whole[name], again[name], err_msg=name)
+    ds = xr.load_dataset(tmp_path / "w" / "results.nc")
+    drift = [float(ds.max_error_m.sel(flight=(ds.wind_m_s == w)).max()) for w in (0.0, 0.5, 1.0)]
+    assert drift[0] < drift[1] < drift[2], drift

@@ -19,7 +19,8 @@ _EXPORTS = {
     "load_params": "params", "preset_names": "params", "Params": "params",
     "InputError": "errors", "DivergenceError": "errors",
     "cycle_average": "api", "fly": "api", "Flight": "api", "scenario": "api", "hover": "api", "inputs": "api",
-    "get_controller": "api", "flight_setup": "api",
+    "get_controller": "api", "flight_setup": "api", "flight_wind": "api", "damping": "api",
+    "wind_field": "wind", "WindField": "wind", "wind_at": "wind",
     "rollout": "plant", "flight_state": "plant", "tick": "plant", "Plant": "plant", "Limits": "plant",
     "Inputs": "plant", "Impulse": "plant", "NO_IMPULSE": "plant", "Record": "plant", "FlightState": "plant",
     "clip_command": "plant",
@@ -33,7 +34,7 @@ __all__ = sorted(_EXPORTS) + ["__version__"]
 
 _SUBMODULES = {"aero", "api", "body", "cache", "calibrate", "controller", "envs", "errors", "flight", "forcemap",
                "joint", "params", "planform", "plant", "plots", "results", "scenarios", "sensitivity", "study", "vehicle",
-               "wing", "animate"}
+               "wing", "animate", "wind", "stability", "wind_report"}
 
 
 def __getattr__(name):

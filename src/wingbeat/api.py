@@ -174,6 +174,22 @@ def hover(params: Params):
     return plant(s), hover_command(s), initial_vehicle(s, (0.0, 0.0, 0.0))
 
 
+def flight_wind(params: Params, scenario_or_name="target-seek", **scenario_fields):
+    """The wind field of an experiment (``wingbeat.WindField``, seeded by its seed) for
+    ``rollout(..., wind=...)``; None in still air."""
+    from .scenarios import wind
+
+    return wind(flight_setup(params), scenario(scenario_or_name, **scenario_fields))
+
+
+def damping(params: Params):
+    """Stroke-averaged derivatives of the wings' wrench in the body's velocity and rates at hover
+    (``wingbeat.stability.Derivatives``; with ``aero.body_relative`` on, the flapping counter-force)."""
+    from .stability import derivatives
+
+    return derivatives(flight_setup(params))
+
+
 def inputs(params: Params, scenario_or_name="target-seek", **scenario_fields):
     """Per-tick inputs (targets, pitch references, noise) and the impulse of an experiment, for rollout."""
     from .scenarios import flight_inputs, impulse

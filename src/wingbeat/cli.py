@@ -300,8 +300,9 @@ def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_
                  else "all impulses")
         med = row["median_arrival_s"]
         lo, hi = row["success_ci95"]
+        held = f", held within 5 cm {row['held_rate']:.0%}" if "held_rate" in row else ""
         typer.echo(f"  {label}: success {row['success_rate']:.0%} [95 % {lo:.0%}-{hi:.0%}] of {row['flights']}, median arrival "
-                   f"{'-' if med is None else f'{med:.2f} s'}")
+                   f"{'-' if med is None else f'{med:.2f} s'}{held}")
 
 
 @study_app.command("noise")
