@@ -212,7 +212,9 @@ def bench_moving_air(n=256):
     variants = [("paper's wings, still air (baseline)", paper, {}),
                 ("paper's wings, turbulence 0.3 m/s", paper, {"turbulence_m_s": 0.3}),
                 ("body-relative wings, still air", with_dotted(paper, {"aero.body_relative": True}), {}),
-                ("body-relative wings, turbulence", with_dotted(paper, {"aero.body_relative": True}), {"turbulence_m_s": 0.3})]
+                ("body-relative wings, turbulence", with_dotted(paper, {"aero.body_relative": True}), {"turbulence_m_s": 0.3}),
+                ("body-relative, 2 span nodes, still air", with_dotted(paper, {"aero.body_relative": True,
+                                                                                "numerics.span_nodes": 2}), {})]
     print(f"moving air: 6 s target-seek, one flight and {n} flights (vmap, 1 device), default preset")
     base = None
     for label, params, fields in variants:

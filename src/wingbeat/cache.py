@@ -8,6 +8,7 @@ of everything they depend on and of the package version, and are written atomica
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
@@ -32,9 +33,18 @@ def folder() -> Path | None:
     return Path(platformdirs.user_cache_dir("wingbeat"))
 
 
+@functools.lru_cache(maxsize=1)
+def source_fingerprint() -> str:
+    """A hash of the package's own source files: an edited integrator never reuses a stale entry."""
+    digest = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def key(*parts) -> str:
-    """A hash of ``parts`` (JSON-serialisable) and of the package version."""
-    text = json.dumps([__version__, *parts], sort_keys=True, separators=(",", ":"))
+    """A hash of ``parts`` (JSON-serialisable), the package version and its source files."""
+    text = json.dumps([__version__, source_fingerprint(), *parts], sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 

@@ -32,7 +32,7 @@ from .body import euler_zxy, rotation_matrix
 from .controller import Measurement, Reference
 from .errors import InputError
 from .vehicle import Command, VehicleModel, VehicleState, flatten, multirate_step, unflatten
-from .wind import WindField, wind_at
+from .wind import WindField, gust, turbulence
 
 CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
 
@@ -77,7 +77,7 @@ class Plant:
     crash_cos_tilt: float   # cos of the tilt beyond which a flight has crashed
     steps_per_tick: int = dataclasses.field(metadata={"static": True})  # body steps per control tick
     substeps: int = dataclasses.field(metadata={"static": True})        # wing steps per body step
-    # sensors (docs/conventions.md, "Sensors"): the controller sees the state (latency_ticks +
+    # sensors (docs/conventions.md, "Moving air"): the controller sees the state (latency_ticks +
     # latency_fraction) ticks old, sampled every hold_ticks ticks and held in between
     latency_ticks: int = dataclasses.field(default=0, metadata={"static": True})
     hold_ticks: int = dataclasses.field(default=1, metadata={"static": True})
@@ -88,7 +88,8 @@ class Plant:
         if not (math.isfinite(latency_s) and 0.0 <= latency_s <= 1.0):
             raise InputError(f"latency_s: must be within [0, 1] s (got {latency_s})")
         ticks = latency_s / self.dt
-        whole = math.floor(ticks + 1e-9)
+        whole = math.floor(ticks + 1e-9)  # 0.03 s / 0.01 s is 3 ticks, not 2.9999...
+        fraction = ticks - whole if ticks - whole > 1e-9 else 0.0
         hold = 1
         if sample_rate_hz is not None:
             ratio = 1.0 / (sample_rate_hz * self.dt) if sample_rate_hz > 0 else math.inf
@@ -96,8 +97,7 @@ class Plant:
             if not (hold >= 1 and abs(ratio - hold) < 1e-9):
                 raise InputError(f"sensor_rate_hz: must divide the control rate {1 / self.dt:g} Hz "
                                  f"(e.g. {1 / self.dt / 2:g}, {1 / self.dt / 4:g}; got {sample_rate_hz})")
-        return dataclasses.replace(self, latency_ticks=whole, hold_ticks=hold,
-                                   latency_fraction=max(ticks - whole, 0.0) if ticks - whole > 1e-9 else 0.0)
+        return dataclasses.replace(self, latency_ticks=whole, hold_ticks=hold, latency_fraction=fraction)
 
     @property
     def has_sensor_state(self) -> bool:
@@ -227,6 +227,21 @@ def _crash_code(plant: Plant, state: VehicleState):
     return jnp.where(~finite, CRASH_DIVERGED, jnp.where(up < plant.crash_cos_tilt, CRASH_TILT, CRASH_NONE))
 
 
+def tick_wind(wind: WindField, t0, dt, position):
+    """The wind field over one tick, as ``field(t, position)`` for the integrator.
+
+    Steady wind and gust exactly; the turbulence at the tick's start position (the vehicle moves
+    centimetres in a tick, the turbulence's scale is metres) and linear in time between the tick's
+    ends, as its series is between samples: two lookups per tick rather than three per body step."""
+    start, end = turbulence(wind, t0, position), turbulence(wind, t0 + dt, position)
+
+    def field(t, _position):
+        w = wind.steady + gust(wind, t) + start + (t - t0) / dt * (end - start)
+        return (w[0], w[1], w[2])
+
+    return field
+
+
 def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref, noise,
          impulse: Impulse = NO_IMPULSE, checkpoint: bool = False, wind: WindField | None = None
          ) -> tuple[FlightState, Record]:
@@ -247,7 +262,7 @@ def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref
     overlap = jnp.clip(jnp.minimum(t + h, impulse.start + impulse.duration)
                        - jnp.maximum(t, impulse.start), 0.0, h) / h  # exact impulse per step
 
-    field = None if wind is None else (lambda tt, position: wind_at(wind, tt, position))
+    field = None if wind is None else tick_wind(wind, index * plant.dt, plant.dt, state.body.position)
 
     def substep(st, xs):
         ti, push = xs

@@ -197,13 +197,14 @@ def study_figure(ds: xr.Dataset, summary: dict, kind: str, path: Path) -> Path:
                 level = np.array([p["wind_m_s"] for p in rows])
                 rate = np.array([p[f"{key}_rate"] for p in rows])
                 ci = np.array([p[f"{key}_ci95"] for p in rows])
-                ax.errorbar(level, rate, yerr=[rate - ci[:, 0], ci[:, 1] - rate], fmt="o-", capsize=3,
-                            label=f"towards {heading:g} deg")
+                # one run per cell (nothing random): its interval says nothing, so none is drawn
+                yerr = [rate - ci[:, 0], ci[:, 1] - rate] if summary["runs"] > 1 else None
+                ax.errorbar(level, rate, yerr=yerr, fmt="o-", capsize=3, label=f"towards {heading:g} deg", alpha=0.8)
             ax.set_xlabel(f"{summary['disturbance']} {'peak' if summary['disturbance'] == 'gust' else 'intensity'} [m/s]")
             ax.set_title(what, fontsize=10)
             ax.set_ylim(-0.05, 1.05)
             ax.grid(alpha=0.3)
-        axes[0].set_ylabel("rate (95 % Wilson interval)")
+        axes[0].set_ylabel("rate" + (" (95 % Wilson interval)" if summary["runs"] > 1 else ""))
         axes[1].legend(fontsize=8)
         fig.suptitle(f"{summary['scenario']} in wind: {summary['runs']} runs per cell", fontsize=10)
     elif kind == "noise":

@@ -260,7 +260,7 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     ``lax.scan`` instead, a graph ``substeps`` times smaller, which reverse mode compiles far faster.
 
     ``wind(t, position)`` is a world-frame wind field or None; the body's drag sees it at each of its
-    stages.  Body-relative wings (``model.span`` set) need the body's motion through the air during
+    stages' times, at the step's start position.  Body-relative wings (``model.span`` set) need the body's motion through the air during
     the wing substeps, before the body step is taken: it is extrapolated linearly from the step's
     start, with the body's acceleration there (the wings' wrench at t gives it), so that the
     coupling error is second order in h, like the rest of the step.
@@ -269,11 +269,14 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     sides = (s.left, s.right)
     b = s[:4]  # position, velocity, attitude, rates
 
-    def body(tt, b, wrench, wb=None):
-        wb = body_wind(wind, tt, b) if wb is None else wb
+    # the wind at the step's start, middle and end, all at its start position (2 ms moves the body mm)
+    winds = None if wind is None else [wind(t + c * h, b[0]) for c in (0.0, 0.5, 1.0)]
+
+    def body(stage, b, wrench):  # stage 0, 1, 2: the step's start, middle, end
+        wb = None if winds is None else world_to_body(b[2], winds[stage])
         return _body_derivative(model, b, wrench, ext_force, ext_torque, wb)
 
-    wind_b = body_wind(wind, t, b)
+    wind_b = None if winds is None else world_to_body(b[2], winds[0])
     air_at = None
     if model.span is not None:
         air0 = air_motion(b, wind_b)
@@ -295,11 +298,11 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
 
     k1_body = None
     if model.span is not None:
-        k1_body = body(t, b, f(0, _pitch(s), actuators(0.0), still_air)[1], wind_b)
+        k1_body = body(0, b, f(0, _pitch(s), actuators(0.0), still_air)[1])
         accel = k1_body[1]
         if wind_b is not None:
             # d/dt (v - R^T w) = v' - R^T w' + omega x (R^T w): the wind's own change, and the body turning in it
-            wind_rate = tuple((e - w) / h for e, w in zip(body_wind(wind, t + h, b), wind_b))
+            wind_rate = tuple((e - w) / h for e, w in zip(world_to_body(b[2], winds[2]), wind_b))
             (p, q, r), (wx, wy, wz) = b[3], wind_b
             turning = (q * wz - r * wy, r * wx - p * wz, p * wy - q * wx)
             accel = tuple(a - w + c for a, w, c in zip(accel, wind_rate, turning))
@@ -334,10 +337,10 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         end = acts[-1]
     wrenches.append(f(2 * substeps, pitch, end)[1])
 
-    k1 = body(t, b, wrenches[0], wind_b) if k1_body is None else k1_body
-    k2 = body(t + 0.5 * h, _axpy(0.5 * h, k1, b), wrenches[1])
-    k3 = body(t + 0.5 * h, _axpy(0.5 * h, k2, b), wrenches[1])
-    k4 = body(t + h, _axpy(h, k3, b), wrenches[2])
+    k1 = body(0, b, wrenches[0]) if k1_body is None else k1_body
+    k2 = body(1, _axpy(0.5 * h, k1, b), wrenches[1])
+    k3 = body(1, _axpy(0.5 * h, k2, b), wrenches[1])
+    k4 = body(2, _axpy(h, k3, b), wrenches[2])
     wings = [Wing(*p, k, p0) for p, k, p0 in zip(pitch, end.k_rot, end.psi_0)]
     return _normalised(Flat(*_rk4_combine(b, k1, k2, k3, k4, h), wings[0], wings[1], end.beta))
 

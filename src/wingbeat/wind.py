@@ -52,8 +52,11 @@ def turbulence(field: WindField, t, position):
     """The frozen Dryden field at time t and world position (3,)."""
     adv = field.advection
     tau = t - jnp.dot(jnp.asarray(position), adv) / jnp.dot(adv, adv)
-    grid = field.turbulence_t0 + field.turbulence_dt * jnp.arange(field.turbulence.shape[0])
-    return jnp.stack([jnp.interp(tau, grid, field.turbulence[:, i]) for i in range(3)])
+    # linear between the samples of the uniform grid (held at its ends): an index, not a search
+    x = jnp.clip((tau - field.turbulence_t0) / field.turbulence_dt, 0.0, field.turbulence.shape[0] - 1.0)
+    i = jnp.minimum(jnp.floor(x).astype(int), field.turbulence.shape[0] - 2)
+    frac = x - i
+    return (1.0 - frac) * field.turbulence[i] + frac * field.turbulence[i + 1]
 
 
 def wind_at(field: WindField, t, position):
