@@ -336,6 +336,29 @@ def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")]
     run(out, log=lambda msg: typer.echo(msg, err=True))
 
 
+@app.command()
+def authority(
+    preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    out: Annotated[Optional[Path], typer.Option("--out", help="folder for authority.json and attainable.png")] = None,
+) -> None:
+    """Control authority at the hover trim: the cycle-mean wrench Jacobian over the five inputs, its SVD."""
+    if out is not None:
+        _writable(out / "authority.json")
+    from .authority import attainable_figure, report, text
+
+    p = _params(preset, config, set_)
+    result = report(p)
+    if out is not None:
+        from .results import write_json
+
+        write_json(result, out / "authority.json")
+        attainable_figure(p, out / "attainable.png")
+    typer.echo(json.dumps(result) if as_json else text(result))
+    if out is not None:
+        typer.echo(f"wrote {out}/authority.json, attainable.png", err=True)
+
+
 def parse_range(text: str, name: str):
     """``START:STOP:N`` -> N evenly spaced values (inclusive), checked."""
     import numpy as np
