@@ -196,7 +196,7 @@ def tick(plant: AveragedPlant, controller, flight: FlightState, index, target, p
     b = state.body
     body = (tuple(b.position), tuple(b.velocity), tuple(b.attitude), tuple(b.rates))
     act = (state.k_rot, state.psi_0, state.beta)
-    for i in range(plant.steps_per_tick):  # unrolled: a nested scan runs five times slower batched on CPU
+    for i in range(plant.steps_per_tick):  # unrolled: steps_per_tick is small
         body, act = _step(plant, body, act, cmd, h, tuple(overlap[i] * impulse.force), tuple(overlap[i] * impulse.torque))
     k_rot, psi_0, beta = act
     new = state._replace(body=BodyState(*(jnp.stack(part) for part in body)), k_rot=k_rot, psi_0=psi_0, beta=beta)

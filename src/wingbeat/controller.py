@@ -250,7 +250,13 @@ def mahjoubi2012(params: Params) -> Mahjoubi2012:
     return Mahjoubi2012(controller_model(params), samples_per_cycle(params) * params.controller.average_cycles)
 
 
-BUILT_IN = {"mahjoubi2012": mahjoubi2012}
+def _full_authority(params: Params):
+    from .full_authority import full_authority
+
+    return full_authority(params)
+
+
+BUILT_IN = {"mahjoubi2012": mahjoubi2012, "full-authority": _full_authority}
 
 
 def make_controller(name: str, params: Params):
