@@ -31,7 +31,8 @@ import jax.numpy as jnp
 import numpy as np
 
 from .controller import Measurement, Reference, stroke_average
-from .averaged import WrenchMap, mean_wrench
+from .authority import harmonic_basis
+from .averaged import WrenchMap, mean_wrench, wing_coefficients
 from .params import Params
 from .vehicle import Command
 
@@ -44,26 +45,26 @@ class Gains(NamedTuple):
     pos_wn: float = 2.0       # horizontal position loop natural frequency
     pos_zeta: float = 0.9
     pos_ki: float = 0.5       # integral, as a fraction of wn^3
-    lat_wn: float = 1.5       # sideways: slower, through the roll
-    lat_zeta: float = 0.9
+    lat_wn: float = 1.0       # sideways: slower, through the roll
+    lat_zeta: float = 0.7
     lat_ki: float = 0.5
     v_max: float = 0.6        # horizontal speed limit
     z_wn: float = 3.0
     z_zeta: float = 0.9
     z_ki: float = 0.5
     vz_max: float = 0.8
-    roll_wn: float = 12.0
-    roll_zeta: float = 0.8
+    roll_wn: float = 22.0
+    roll_zeta: float = 0.6
     pitch_wn: float = 20.0
     yaw_wn: float = 12.0
     att_zeta: float = 0.8     # pitch and yaw
-    att_ki: float = 0.2       # attitude integral, as a fraction of wn^3
-    roll_max: float = 0.3     # largest roll commanded
+    att_ki: float = 0.0       # attitude integral, as a fraction of wn^3 (none: it winds up in a roll)
+    roll_max: float = 0.15    # largest roll commanded
     i_radius: float = 0.05    # position errors integrate only within this of the target [m]
-    fx_max: float = 0.3       # largest surge force demanded [weights]
+    fx_max: float = 0.2       # largest surge force demanded [weights]
     lift_min: float = 0.5     # lift demanded [weights]
     lift_max: float = 1.4
-    mx_max: float = 0.3       # largest moments demanded [weight x R_0]
+    mx_max: float = 0.5       # largest moments demanded [weight x R_0]
     my_max: float = 0.15
     mz_max: float = 0.3
     filter_wn: float = 30.0   # observer bandwidth, position
@@ -97,6 +98,7 @@ class FullAuthority:
     inertia: jnp.ndarray      # (3,) body inertia [kg m^2]
     b_omega: float
     arm: float                # R_0, the unit of the moment limits [m]
+    arm_roll: float           # roll moment per unit of lift moved from the right wing to the left [m]
     lower: jnp.ndarray        # (5,) the actuator box, inputs in authority.INPUTS order
     upper: jnp.ndarray
     dt: float
@@ -184,19 +186,53 @@ def _channels(c: FullAuthority, u):
     return mean_wrench(c.map, u[:2], u[2:4], u[4])[jnp.array(CHANNELS)]
 
 
-def _allocate(c: FullAuthority, u, wanted, iterations: int = 3):
-    """Projected Newton on the averaged wrench map from the last command: u with _channels(u) = wanted.
+def _lift(c: FullAuthority, k_rot, psi_0, beta):
+    """One wing's mean lift (the same for either wing: the mirror keeps F_z)."""
+    return wing_coefficients(c.map, k_rot, psi_0)[2] @ harmonic_basis(beta)
 
-    Each step solves the 5 x 5 linearisation and clips to the actuator box; whether the last step
-    was clipped is returned (the integrators then hold)."""
-    clipped = jnp.zeros((), bool)
-    inset = 1e-3 * (c.upper - c.lower)  # the map's slope just inside the box: at its edge it is one-sided
+
+def _stiffness_for(c: FullAuthority, lift, k, psi_0, beta, iterations: int = 4):
+    """The stiffness whose mean lift is ``lift`` (lift falls monotonically with k_rot): Newton in 1/k."""
+    lo, hi = c.lower[0], c.upper[0]
+    x = 1.0 / k
     for _ in range(iterations):
-        jac = jax.jacfwd(lambda v: _channels(c, v))(jnp.clip(u, c.lower + inset, c.upper - inset))
-        step = u + jnp.linalg.solve(jac, wanted - _channels(c, u))
-        u = jnp.clip(step, c.lower, c.upper)
-        clipped = jnp.any(jnp.abs(u - step) > 1e-12 * (c.upper - c.lower))
-    return u, clipped
+        value, slope = jax.jvp(lambda y: _lift(c, 1.0 / y, psi_0, beta), (x,), (jnp.ones_like(x),))
+        x = jnp.clip(x + (lift - value) / jnp.where(slope > 0, slope, 1e-300), 1.0 / hi, 1.0 / lo)
+    return 1.0 / x
+
+
+def _allocate(c: FullAuthority, u, wanted):
+    """Inputs for the wanted (F_x, F_z, M_x, M_y, M_z), within the box, by priority.
+
+    Lift and roll moment come from the stiffnesses, each wing's lift being (F_z +- M_x / arm) / 2:
+    the roll share is first limited to what both wings can add and take away at that total lift,
+    and each stiffness is then the exact inverse of its wing's lift on the map.  F_x, M_y and M_z
+    come from the set points and the stroke bias: Newton on the map's 3 x 3 Jacobian, clipped.
+    Returns u and whether anything had to give (the integrators then hold)."""
+    k, psi, beta = u[:2], u[2:4], u[4]
+    lift_total = wanted[1] - c.map.offset[2]
+    ends = jnp.stack([jnp.stack([_lift(c, c.upper[0], p, beta), _lift(c, c.lower[0], p, beta)]) for p in psi])
+    half = 0.5 * lift_total
+    share = 0.5 * wanted[2] / c.arm_roll
+    room = jnp.maximum(jnp.minimum(jnp.min(ends[:, 1]) - half, half - jnp.max(ends[:, 0])), 0.0)
+    limited = jnp.clip(share, -room, room)
+    k = jnp.stack([_stiffness_for(c, half + limited, k[0], psi[0], beta),
+                   _stiffness_for(c, half - limited, k[1], psi[1], beta)])
+
+    rows = jnp.array([0, 3, 4])  # F_x, M_y, M_z of the wanted channels
+    inset = 1e-3 * (c.upper[2:] - c.lower[2:])
+
+    def thrust(v):
+        return _channels(c, jnp.concatenate([k, v]))[rows]
+
+    v = jnp.concatenate([psi, beta[None]])
+    clipped = jnp.abs(limited - share) > 1e-12 * jnp.abs(share) + 1e-15
+    for _ in range(2):
+        jac = jax.jacfwd(thrust)(jnp.clip(v, c.lower[2:] + inset, c.upper[2:] - inset))
+        step = v + jnp.linalg.solve(jac, wanted[rows] - thrust(v))
+        v = jnp.clip(step, c.lower[2:], c.upper[2:])
+    clipped = clipped | jnp.any(jnp.abs(v - step) > 1e-9 * (c.upper[2:] - c.lower[2:]))
+    return jnp.concatenate([k, v]), clipped
 
 
 def _observe(c: FullAuthority, est: Estimate, mean, accel) -> Estimate:
@@ -215,6 +251,7 @@ def full_authority(params: Params, gains: Gains | None = None) -> FullAuthority:
     """The controller for these parameters (the factory ``--controller full-authority`` calls)."""
     import math
 
+    from .api import flight_setup
     from .controller import samples_per_cycle
 
     from .averaged import wrench_map
@@ -223,6 +260,94 @@ def full_authority(params: Params, gains: Gains | None = None) -> FullAuthority:
     psi0, beta = math.radians(c.psi0_max_deg), math.radians(c.beta_max_deg)
     lower = np.array([c.k_min, c.k_min, -psi0, -psi0, -beta])
     upper = np.array([c.k_max, c.k_max, psi0, psi0, beta])
-    return FullAuthority(gains or Gains(), wrench_map(params), b.m_body, params.environment.g, b.b_v,
-                         jnp.asarray([b.J_xx, b.J_yy, b.J_zz]), b.b_omega, b.R_0, jnp.asarray(lower),
+    m = wrench_map(params)
+    trim = flight_setup(params).trim
+    slope = jax.jacfwd(lambda k: mean_wrench(m, jnp.stack([k, trim.k_rot]), jnp.full(2, trim.psi_0), trim.beta))(trim.k_rot)
+    arm_roll = float(slope[3] / slope[2])  # dM_x / dF_z when the left wing alone stiffens
+    return FullAuthority(gains or Gains(), m, b.m_body, params.environment.g, b.b_v,
+                         jnp.asarray([b.J_xx, b.J_yy, b.J_zz]), b.b_omega, b.R_0, arm_roll, jnp.asarray(lower),
                          jnp.asarray(upper), 1.0 / c.rate_hz, samples_per_cycle(params) * c.average_cycles)
+
+
+def directions(radius: float = 1.2) -> np.ndarray:
+    """The 26 directions of a 3 x 3 x 3 grid less its centre, scaled to ``radius`` (the acceptance set)."""
+    grid = np.array([(x, y, z) for x in (-1, 0, 1) for y in (-1, 0, 1) for z in (-1, 0, 1) if (x, y, z) != (0, 0, 0)], float)
+    return radius * grid / np.linalg.norm(grid, axis=1, keepdims=True)
+
+
+def seek_scores(rec, targets, dt: float, request_s: float = 1.0) -> dict:
+    """Per flight of a batched target seek: arrival (first time after which it stays within 5 cm, inf if it
+    does not) and the largest error from 6 s to the end."""
+    t = np.arange(rec.position.shape[1]) * dt
+    err = np.linalg.norm(rec.position - np.asarray(targets)[:, None], axis=-1)
+    outside = err >= 0.05
+    last = np.where(outside.any(1), outside.shape[1] - 1 - np.argmax(outside[:, ::-1], axis=1), -1)
+    arrival = np.where(last == len(t) - 1, np.inf, t[np.minimum(last + 1, len(t) - 1)])
+    return {"arrival_s": arrival, "held_m": err[:, t >= 6.0 - 1e-9].max(axis=1), "crashed": rec.crash[:, -1] != 0}
+
+
+def hover_roll(params: Params, controller, roll_deg: float = 2.0, duration_s: float = 3.0, averaged: bool = False):
+    """Hovering at the origin, started with ``roll_deg`` of roll (full model, or the averaged one): Record."""
+    from .api import flight_setup
+    from .averaged import averaged_plant, hover_state, rollout as averaged_rollout
+    from .body import _multiply, quaternion_zxy
+    from .flight import hover_command, initial_vehicle, plant
+    from .plant import flight_state, rollout
+    from .scenario_config import make_scenario
+    from .scenarios import flight_inputs
+
+    s = flight_setup(params)
+    start = hover_state(s) if averaged else initial_vehicle(s, (0.0, 0.0, 0.0))
+    q = _multiply(quaternion_zxy(jnp.radians(roll_deg), 0.0, 0.0), jnp.asarray(start.body.attitude))
+    start = start._replace(body=start.body._replace(attitude=q))
+    inputs = flight_inputs(s, make_scenario(name="target-seek", target_m=(0.0, 0.0, 0.0), duration_s=duration_s))
+    run = averaged_rollout if averaged else rollout
+    vehicle = averaged_plant(params, s) if averaged else plant(s)
+    return jax.jit(run)(vehicle, controller, flight_state(controller, start, hover_command(s), jnp.zeros(3)),
+                        inputs).numpy()
+
+
+def roll_scores(rec, dt: float) -> dict:
+    """Hover-roll outcomes: the largest |roll| from 1 s on [deg] and the largest distance from the start [m]."""
+    t = np.arange(len(rec.crash)) * dt
+    return {"roll_after_1s_deg": float(np.degrees(np.abs(rec.angles[t >= 1.0 - 1e-9, 0]).max())),
+            "displacement_m": float(np.linalg.norm(rec.position - rec.position[0], axis=1).max())}
+
+
+TUNING_GRID = {"lat_wn": (1.0, 1.1, 1.3), "lat_zeta": (0.7, 0.9), "roll_wn": (11.0, 14.0), "roll_zeta": (0.8, 1.0, 1.2)}
+
+
+def tune(params: Params, grid: dict | None = None, base: Gains | None = None, log=print) -> tuple[Gains, list]:
+    """The documented tuning: a grid over the sideways loop's gains, each point scored on the averaged
+    model by the 26-direction target seek at 1.2 m (7 s flights, the target requested at 1 s).
+
+    Score: the latest arrival within 5 cm, plus 100 s per centimetre that any flight strays past 2 cm
+    after 6 s, plus 10 s per degree of roll left after 1 s and 1 s per centimetre of drift in the
+    2 deg hover-roll test, plus 1000 s for a crash; the lowest wins.  Deterministic: no noise, one batched,
+    compiled call per grid point (the gains are traced: one compilation in all)."""
+    import itertools
+
+    from .averaged import fly as fly_averaged
+    from .scenario_config import make_scenario
+
+    grid = TUNING_GRID if grid is None else grid
+    base = Gains() if base is None else base
+    targets = directions()
+    scenarios = [make_scenario(name="target-seek", target_m=tuple(x), duration_s=7.0) for x in targets]
+    dt = 1.0 / params.controller.rate_hz
+    results = []
+    for values in itertools.product(*grid.values()):
+        gains = base._replace(**dict(zip(grid, values)))
+        controller = full_authority(params, gains)
+        rec = fly_averaged(params, scenarios, controller)
+        sc = seek_scores(rec, targets, dt)
+        roll = roll_scores(hover_roll(params, controller, averaged=True), dt)
+        score = (np.minimum(sc["arrival_s"], 10.0).max() + 1e4 * np.maximum(sc["held_m"].max() - 0.02, 0.0)
+                 + 10 * roll["roll_after_1s_deg"] + 100 * roll["displacement_m"] + 1000 * sc["crashed"].any())
+        results.append((float(score), dict(zip(grid, values)), float(sc["arrival_s"].max()), float(sc["held_m"].max()),
+                        roll["roll_after_1s_deg"], roll["displacement_m"]))
+        log(f"{dict(zip(grid, values))}: score {score:.3f} (latest arrival {sc['arrival_s'].max():.2f} s, "
+            f"held within {100 * sc['held_m'].max():.2f} cm; hover roll {roll['roll_after_1s_deg']:.3f} deg "
+            f"after 1 s, {100 * roll['displacement_m']:.2f} cm)")
+    best = min(results, key=lambda r: r[0])
+    return base._replace(**best[1]), results
