@@ -4,15 +4,16 @@ Designed on the stroke-averaged model (:mod:`wingbeat.averaged`), flown on eithe
 analysis (:mod:`wingbeat.authority`) shows that near hover TI commands five wrench components
 independently, F_x, F_z, M_x, M_y and M_z, but not the lateral force F_y.  So, as a helicopter:
 
-- position (world x, y, z): a velocity-limited PID per axis gives a desired world acceleration,
-  plus gravity and the quadratic body drag (Eq 32) as feedforward;
-- that force, seen in the heading frame, sets the body's F_x and F_z directly, and its sideways
-  part sets the roll to tilt the lift into (roll > 0 tilts it towards -y);
-- attitude: roll to that roll, pitch to the reference, yaw held at the start heading, each a PD
-  (plus a slow I) on the moment about its body axis, with the body's own inertia and damping;
-- allocation: the desired change of (F_x, F_z, M_x, M_y, M_z) from hover through the inverse of
-  the averaged model's 5 x 5 Jacobian at the trim, u = u_trim + A dw; the command is clipped to the
-  actuator box and the integrators stop while it is clipped (anti-windup).
+- position, in the heading frame (ahead, left, up): a velocity-limited PID per axis gives the
+  acceleration wanted, with gravity and the quadratic body drag (Eq 32) fed forward;
+- that force sets the body's F_x and F_z directly, and its sideways part sets the roll that tilts
+  the lift into it (roll > 0 tilts it towards -y);
+- attitude: roll to that roll, pitch to the reference, yaw held at the start heading, each a PD on
+  the moment about its body axis that places the poles of J theta'' + b_omega theta' (Eq 33);
+- allocation (:func:`_allocate`), by priority, on the averaged model's wrench map: lift and roll
+  moment from the two stiffnesses (each wing's lift inverted exactly; the roll share limited to
+  what both wings can give at that lift), then F_x, M_y and M_z from the set points and the stroke
+  bias; the command stays in the actuator box and the integrators hold while anything is clipped.
 
 It measures, as the paper's controller does, means over the last stroke cycle (the body shakes at
 the 25 Hz wing beat), which lag the measurement by 1.5 ticks; a second-order observer per axis,
@@ -314,7 +315,7 @@ def roll_scores(rec, dt: float) -> dict:
             "displacement_m": float(np.linalg.norm(rec.position - rec.position[0], axis=1).max())}
 
 
-TUNING_GRID = {"lat_wn": (1.0, 1.1, 1.3), "lat_zeta": (0.7, 0.9), "roll_wn": (11.0, 14.0), "roll_zeta": (0.8, 1.0, 1.2)}
+TUNING_GRID = {"roll_wn": (14.0, 18.0, 22.0), "roll_zeta": (0.5, 0.6), "lat_wn": (1.0, 1.2)}
 
 
 def tune(params: Params, grid: dict | None = None, base: Gains | None = None, log=print) -> tuple[Gains, list]:
@@ -351,3 +352,13 @@ def tune(params: Params, grid: dict | None = None, base: Gains | None = None, lo
             f"after 1 s, {100 * roll['displacement_m']:.2f} cm)")
     best = min(results, key=lambda r: r[0])
     return base._replace(**best[1]), results
+
+
+if __name__ == "__main__":  # python -m wingbeat.full_authority: the tuning, reproduced
+    import time
+
+    from .params import load_params
+
+    begin = time.perf_counter()
+    best, _ = tune(load_params())
+    print(f"best: {', '.join(f'{k}={getattr(best, k)}' for k in TUNING_GRID)} ({time.perf_counter() - begin:.0f} s)")

@@ -1,0 +1,46 @@
+"""The full-authority TI controller, flown on the full flapping model (issue 12's acceptance)."""
+
+import numpy as np
+import pytest
+
+from wingbeat import averaged as av
+from wingbeat.api import flight_setup
+from wingbeat.controller import make_controller
+from wingbeat.full_authority import FullAuthority, directions, hover_roll, roll_scores, seek_scores
+from wingbeat.scenario_config import make_scenario
+from wingbeat.scenarios import fly_batch
+
+
+@pytest.fixture(scope="module")
+def controller(params):
+    ctrl = make_controller("full-authority", params)
+    assert isinstance(ctrl, FullAuthority)
+    return ctrl
+
+
+def test_reaches_every_direction_and_settles_altitude(params, controller):
+    """The 26 directions of a 3 x 3 x 3 grid at 1.2 m, requested at 1 s: within 5 cm by 6 s and within
+    2 cm from 6 to 7 s; and the (1, 1, 1) seek's altitude within 1 cm for good by 3.4 s.  One batch
+    of 27 flights of 7 s.  The averaged model, flown alike, ends within 2 cm of the full one."""
+    targets = np.vstack([directions(1.2), [1.0, 1.0, 1.0]])
+    scenarios = [make_scenario(name="target-seek", target_m=tuple(x), duration_s=7.0) for x in targets]
+    rec = fly_batch(flight_setup(params), scenarios, controller=controller)
+    score = seek_scores(rec, targets, 0.01)
+    assert not score["crashed"].any()
+    assert score["arrival_s"][:26].max() <= 6.0
+    assert score["held_m"][:26].max() <= 0.02
+    t = np.arange(rec.position.shape[1]) * 0.01
+    altitude_off = np.abs(rec.position[26, :, 2] - 1.0) >= 0.01
+    assert t[np.flatnonzero(altitude_off)[-1] + 1] <= 3.4
+    averaged = av.fly(params, scenarios[:26], controller)
+    assert np.linalg.norm(averaged.position[:, -1] - rec.position[:26, -1], axis=-1).max() < 0.02
+
+
+def test_corrects_a_hover_roll(params, controller):
+    """2 deg of roll in hover: TI rolls back with differential stiffness (the paper's controller cannot,
+    docs/reproduction.md section 8), within 0.15 deg from 1 s on and without leaving 2 cm."""
+    rec = hover_roll(params, controller, 2.0, duration_s=2.0)
+    score = roll_scores(rec, 0.01)
+    assert score["roll_after_1s_deg"] < 0.15
+    assert score["displacement_m"] < 0.02
+    assert np.ptp(rec.command_k_rot[:20, 0] - rec.command_k_rot[:20, 1]) > 1e-3  # differential stiffness did it
