@@ -9,6 +9,9 @@ noise batched with vmap, on one device and split over two CPU devices; the basel
 vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side
 (the coupled one, ``vehicle.derivative``).
 
+Averaged model: batched noisy target seeks on the stroke-averaged vehicle (wingbeat.averaged) against
+the full model in the same run, per CPU-second.
+
 Whole processes: `wingbeat --help`, `params`, `forces --json`, `fly target-seek` (and with
 ``--reproduce`` `wingbeat reproduce`) as a person at the keyboard runs them, with the cache folder
 cold and warm, against `python -c "import jax"`.  ``--processes`` runs only these.
@@ -352,6 +355,69 @@ def bench_envs(n_vector=1024, steps=200):
     print("  reference (not run here): RotorPy's batched quadrotor env, about 27,000 steps/s on one thread (DESIGN.md)")
 
 
+def bench_averaged(n_full=64, n_averaged=1024):
+    """The stroke-averaged model (wingbeat.averaged) against the full flapping model, same run.
+
+    Batched noisy 6 s target seeks under a plug-in controller; speed as simulated vehicle-seconds per
+    CPU-second of this process (the XLA:CPU threads of both devices counted), so "on one core"."""
+    import dataclasses
+
+    import jax
+    import jax.numpy as jnp
+
+    from wingbeat import averaged as av
+    from wingbeat import scenarios as S
+    from wingbeat.api import flight_setup
+    from wingbeat.full_authority import full_authority
+
+    @jax.tree_util.register_dataclass
+    @dataclasses.dataclass(frozen=True)
+    class Hold:  # the plant alone: a controller that holds the trim
+        command: object
+
+        def init(self, trim, start):
+            return jnp.zeros(())
+
+        def step(self, state, measurement, reference):
+            return state, self.command
+
+    params = load_params()
+    setup = flight_setup(params)
+    paper = S.paper_controller(setup)
+
+    def timed(fn):
+        jax.block_until_ready(fn())  # compile
+        wall, cpu = time.perf_counter(), time.process_time()
+        jax.block_until_ready(fn())
+        return time.perf_counter() - wall, time.process_time() - cpu
+
+    def inputs(n):  # built once, outside the timing
+        scenarios = [S.make_scenario(name="target-seek", noise_pos_mm=2, noise_ang_deg=1, seed=i) for i in range(n - 1)]
+        stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
+        return stack([S.flight_inputs(setup, x) for x in scenarios]), stack([S.impulse(x) for x in scenarios])
+
+    start, trim = S._start(setup)
+    full_inputs, averaged_inputs = inputs(n_full), inputs(n_averaged)
+    full = jax.jit(jax.vmap(S._fly, in_axes=(None, None, None, None, 0, 0)))
+    averaged = av._fly_batch_jit
+    plant, fast = S.plant(setup), av.averaged_plant(params, setup)
+    print("averaged model: noisy 6 s target seeks, batched (vehicle-s per CPU-s = x real time on one core)")
+    hold = Hold(jax.tree_util.tree_map(jnp.asarray, trim))
+    rows = [("full model, mahjoubi2012", n_full - 1, lambda: full(plant, paper, start, trim, *full_inputs)),
+            ("averaged, trim held (plant)", n_averaged - 1,
+             lambda: averaged(fast, hold, av.hover_state(setup), trim, *averaged_inputs)),
+            ("averaged, mahjoubi2012", n_averaged - 1,
+             lambda: averaged(fast, paper, av.hover_state(setup), trim, *averaged_inputs)),
+            ("averaged, full-authority", n_averaged - 1,
+             lambda: averaged(fast, full_authority(params), av.hover_state(setup), trim, *averaged_inputs))]
+    speeds = {}
+    for label, n, fn in rows:
+        wall, cpu = timed(fn)
+        speeds[label] = n * 6 / cpu
+        print(f"  {label:28s} {n:5d} flights {wall:7.2f} s wall {cpu:7.2f} s CPU  -> {speeds[label]:10,.0f} x real time")
+    print(f"  averaged / full, same controller: {speeds['averaged, mahjoubi2012'] / speeds['full model, mahjoubi2012']:.0f} x")
+
+
 if __name__ == "__main__":
     import argparse
     import tempfile
@@ -371,3 +437,4 @@ if __name__ == "__main__":
             bench_gradient()
             bench_envs()
             bench_study(tmp)
+            bench_averaged()

@@ -293,8 +293,12 @@ def run(out: Path, log=print) -> Path:
     noise, at_paper = noise_section(out, log)
     flights = flight_section(out, at_paper, log)
     sensitivity = sensitivity_section(out, log)
+    from .authority_report import section as authority_section
+
+    authority = authority_section(out, log)
     text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile, loo=loo,
                          flights=flights, noise=noise, sensitivity=sensitivity, seconds=time.perf_counter() - t0)
+    text += AUTHORITY_REPORT.format(authority=authority)
     write_text(text, out / "report.md")
     log(f"wrote {out / 'report.md'}")
     return out / "report.md"
@@ -361,4 +365,14 @@ are robust: docs/reproduction.md, section 9.
 - `sensitivity/`: `results.nc` (one record per variant), `table.md`, `tornado.png`, and the chunks.
 
 Generated in {seconds:.0f} s.
+"""
+
+
+AUTHORITY_REPORT = """
+## Beyond the paper: what tunable impedance can do (issue 12)
+
+{authority}
+
+Files: `authority/authority.json` (Jacobian, SVD), `authority/attainable.png` (the attainable wrench),
+`authority/summary.json` (every number of this section).  Method and caveats: docs/reproduction.md, section 10.
 """
