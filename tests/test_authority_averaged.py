@@ -55,10 +55,10 @@ def test_averaged_vehicle_hovers_trimmed_and_rolls_with_differential_stiffness(p
     s = flight_setup(params)
     trim = hover_command(s)
     sc = make_scenario(name="target-seek", target_m=(0.0, 0.0, 0.0), duration_s=0.5)
-    rec = av.fly(params, sc, Hold(trim))
+    rec = av.fly_averaged(params, sc, Hold(trim))
     assert np.abs(rec.position).max() < 1e-9 and np.abs(rec.angles).max() < 1e-9
     stiff_left = trim._replace(k_rot=np.array([trim.k_rot[0] * 1.2, trim.k_rot[1]]))
-    rec = av.fly(params, sc, Hold(stiff_left))
+    rec = av.fly_averaged(params, sc, Hold(stiff_left))
     assert rec.angles[-1, 0] < -np.radians(0.5)  # roll > 0 lifts the left side
 
 
@@ -68,7 +68,7 @@ def test_batched_averaged_flights_match_single_ones(params):
     s = flight_setup(params)
     scenarios = [make_scenario(name="target-seek", duration_s=2.0, noise_pos_mm=2, noise_ang_deg=1, seed=i)
                  for i in range(3)]
-    batch = av.fly(params, scenarios, paper_controller(s))
-    one = av.fly(params, scenarios[2], paper_controller(s))
+    batch = av.fly_averaged(params, scenarios, paper_controller(s))
+    one = av.fly_averaged(params, scenarios[2], paper_controller(s))
     assert np.allclose(batch.position[2], one.position, atol=1e-12)
     assert not np.allclose(batch.position[0], batch.position[1])  # the seeds differ

@@ -32,7 +32,7 @@ def test_reaches_every_direction_and_settles_altitude(params, controller):
     t = np.arange(rec.position.shape[1]) * 0.01
     altitude_off = np.abs(rec.position[26, :, 2] - 1.0) >= 0.01
     assert t[np.flatnonzero(altitude_off)[-1] + 1] <= 3.4
-    averaged = av.fly(params, scenarios[:26], controller)
+    averaged = av.fly_averaged(params, scenarios[:26], controller)
     assert np.linalg.norm(averaged.position[:, -1] - rec.position[:26, -1], axis=-1).max() < 0.02
 
 

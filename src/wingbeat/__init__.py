@@ -26,6 +26,8 @@ _EXPORTS = {
     "Measurement": "controller", "Reference": "controller", "Mahjoubi2012": "controller",
     "make_controller": "controller",
     "Command": "vehicle", "VehicleState": "vehicle",
+    "control_authority": "authority", "averaged_plant": "averaged", "rollout_averaged": "averaged",
+    "fly_averaged": "averaged", "FullAuthority": "full_authority", "FullAuthorityGains": "full_authority",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]
@@ -33,7 +35,7 @@ __all__ = sorted(_EXPORTS) + ["__version__"]
 
 _SUBMODULES = {"aero", "api", "body", "cache", "calibrate", "controller", "envs", "errors", "flight", "forcemap",
                "joint", "params", "planform", "plant", "plots", "results", "scenarios", "sensitivity", "study", "vehicle",
-               "wing", "animate"}
+               "wing", "animate", "authority", "averaged", "full_authority", "authority_report"}
 
 
 def __getattr__(name):

@@ -182,7 +182,7 @@ def controllable_axes(a: Authority) -> dict:
     return out
 
 
-def report(params: Params, setup=None) -> dict:
+def control_authority(params: Params, setup=None) -> dict:
     """The ``wingbeat authority`` result as plain numbers (JSON-ready)."""
     a = authority(params, setup)
     axes = controllable_axes(a)

@@ -36,9 +36,9 @@ def averaged_validation(params: Params) -> list[dict]:
     for name in VALIDATION_FLIGHTS:
         sc = make_scenario(name=name)
         full, _ = fly(s, sc, ctrl)
-        av.fly(params, sc, ctrl)  # compile
+        av.fly_averaged(params, sc, ctrl)  # compile
         begin = time.perf_counter()
-        fast = av.fly(params, sc, ctrl)
+        fast = av.fly_averaged(params, sc, ctrl)
         wall_avg = time.perf_counter() - begin
         _, wall_full = fly(s, sc, ctrl)
         gap = np.linalg.norm(full.position - fast.position, axis=1)
@@ -141,7 +141,7 @@ def section(out: Path, log=print) -> str:
     params = load_params("mahjoubi2012")
     folder = Path(out) / "authority"
     log("Authority: the cycle-mean wrench Jacobian at the hover trim")
-    result = authority.report(params)
+    result = authority.control_authority(params)
     write_json(result, folder / "authority.json")
     authority.attainable_figure(params, folder / "attainable.png")
     log("Averaged model against the full one on the Section 7 flights")

@@ -209,7 +209,7 @@ def tick(plant: AveragedPlant, controller, flight: FlightState, index, target, p
     return FlightState(new, ctrl, crash), rec
 
 
-def rollout(plant: AveragedPlant, controller, initial: FlightState, inputs: Inputs,
+def rollout_averaged(plant: AveragedPlant, controller, initial: FlightState, inputs: Inputs,
             impulse: Impulse = NO_IMPULSE) -> Record:
     """``plant.rollout`` on the averaged vehicle: one Record per tick, jit/vmap/grad as there."""
     def body(flight, xs):
@@ -222,14 +222,14 @@ def rollout(plant: AveragedPlant, controller, initial: FlightState, inputs: Inpu
 def _fly(plant, controller, vehicle, trim, inputs, impulse):
     from .plant import flight_state
 
-    return rollout(plant, controller, flight_state(controller, vehicle, trim, vehicle.body.position), inputs, impulse)
+    return rollout_averaged(plant, controller, flight_state(controller, vehicle, trim, vehicle.body.position), inputs, impulse)
 
 
 _fly_jit = jax.jit(_fly)
 _fly_batch_jit = jax.jit(jax.vmap(_fly, in_axes=(None, None, None, None, 0, 0)))
 
 
-def fly(params: Params, scenarios, controller=None, setup=None) -> Record:
+def fly_averaged(params: Params, scenarios, controller=None, setup=None) -> Record:
     """Section 7 experiments (a Scenario or a list of them, one length) on the averaged vehicle.
 
     Starts at rest at the origin, the actuators at the full model's trim; a list runs batched.

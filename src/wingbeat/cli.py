@@ -345,10 +345,10 @@ def authority(
     """Control authority at the hover trim: the cycle-mean wrench Jacobian over the five inputs, its SVD."""
     if out is not None:
         _writable(out / "authority.json")
-    from .authority import attainable_figure, report, text
+    from .authority import attainable_figure, control_authority, text
 
     p = _params(preset, config, set_)
-    result = report(p)
+    result = control_authority(p)
     if out is not None:
         from .results import write_json
 

@@ -40,7 +40,7 @@ from .vehicle import Command
 CHANNELS = (0, 2, 3, 4, 5)  # the wrench rows TI commands directly: F_x, F_z, M_x, M_y, M_z
 
 
-class Gains(NamedTuple):
+class FullAuthorityGains(NamedTuple):
     """Closed-loop bandwidths and limits (rad/s, 1, m/s, rad); defaults from :func:`tune`."""
 
     pos_wn: float = 2.0       # horizontal position loop natural frequency
@@ -91,7 +91,7 @@ class State(NamedTuple):
 class FullAuthority:
     """The controller: its gains, the allocation and the body's constants (all pytree leaves)."""
 
-    gains: Gains
+    gains: FullAuthorityGains
     map: WrenchMap            # the averaged model's mean wrench over the actuator box
     mass: float
     g: float
@@ -248,7 +248,7 @@ def _observe(c: FullAuthority, est: Estimate, mean, accel) -> Estimate:
     return Estimate(value + 2 * wn * dt * innovation, rate + wn**2 * dt * innovation)
 
 
-def full_authority(params: Params, gains: Gains | None = None) -> FullAuthority:
+def full_authority(params: Params, gains: FullAuthorityGains | None = None) -> FullAuthority:
     """The controller for these parameters (the factory ``--controller full-authority`` calls)."""
     import math
 
@@ -265,7 +265,7 @@ def full_authority(params: Params, gains: Gains | None = None) -> FullAuthority:
     trim = flight_setup(params).trim
     slope = jax.jacfwd(lambda k: mean_wrench(m, jnp.stack([k, trim.k_rot]), jnp.full(2, trim.psi_0), trim.beta))(trim.k_rot)
     arm_roll = float(slope[3] / slope[2])  # dM_x / dF_z when the left wing alone stiffens
-    return FullAuthority(gains or Gains(), m, b.m_body, params.environment.g, b.b_v,
+    return FullAuthority(gains or FullAuthorityGains(), m, b.m_body, params.environment.g, b.b_v,
                          jnp.asarray([b.J_xx, b.J_yy, b.J_zz]), b.b_omega, b.R_0, arm_roll, jnp.asarray(lower),
                          jnp.asarray(upper), 1.0 / c.rate_hz, samples_per_cycle(params) * c.average_cycles)
 
@@ -290,7 +290,7 @@ def seek_scores(rec, targets, dt: float, request_s: float = 1.0) -> dict:
 def hover_roll(params: Params, controller, roll_deg: float = 2.0, duration_s: float = 3.0, averaged: bool = False):
     """Hovering at the origin, started with ``roll_deg`` of roll (full model, or the averaged one): Record."""
     from .api import flight_setup
-    from .averaged import averaged_plant, hover_state, rollout as averaged_rollout
+    from .averaged import averaged_plant, hover_state, rollout_averaged
     from .body import _multiply, quaternion_zxy
     from .flight import hover_command, initial_vehicle, plant
     from .plant import flight_state, rollout
@@ -302,7 +302,7 @@ def hover_roll(params: Params, controller, roll_deg: float = 2.0, duration_s: fl
     q = _multiply(quaternion_zxy(jnp.radians(roll_deg), 0.0, 0.0), jnp.asarray(start.body.attitude))
     start = start._replace(body=start.body._replace(attitude=q))
     inputs = flight_inputs(s, make_scenario(name="target-seek", target_m=(0.0, 0.0, 0.0), duration_s=duration_s))
-    run = averaged_rollout if averaged else rollout
+    run = rollout_averaged if averaged else rollout
     vehicle = averaged_plant(params, s) if averaged else plant(s)
     return jax.jit(run)(vehicle, controller, flight_state(controller, start, hover_command(s), jnp.zeros(3)),
                         inputs).numpy()
@@ -318,7 +318,7 @@ def roll_scores(rec, dt: float) -> dict:
 TUNING_GRID = {"roll_wn": (14.0, 18.0, 22.0), "roll_zeta": (0.5, 0.6), "lat_wn": (1.0, 1.2)}
 
 
-def tune(params: Params, grid: dict | None = None, base: Gains | None = None, log=print) -> tuple[Gains, list]:
+def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | None = None, log=print) -> tuple[FullAuthorityGains, list]:
     """The documented tuning: a grid over the sideways loop's gains, each point scored on the averaged
     model by the 26-direction target seek at 1.2 m (7 s flights, the target requested at 1 s).
 
@@ -328,11 +328,11 @@ def tune(params: Params, grid: dict | None = None, base: Gains | None = None, lo
     compiled call per grid point (the gains are traced: one compilation in all)."""
     import itertools
 
-    from .averaged import fly as fly_averaged
+    from .averaged import fly_averaged
     from .scenario_config import make_scenario
 
     grid = TUNING_GRID if grid is None else grid
-    base = Gains() if base is None else base
+    base = FullAuthorityGains() if base is None else base
     targets = directions()
     scenarios = [make_scenario(name="target-seek", target_m=tuple(x), duration_s=7.0) for x in targets]
     dt = 1.0 / params.controller.rate_hz
