@@ -64,3 +64,11 @@ def test_beta_harmonics_exact_and_right_wing_mirrors(setup):
     for beta in (0.123, -0.26):
         direct = np.asarray(au._mean_wrench(vm, LEFT, phi + beta, psi, f.lift, f.thrust))
         assert np.allclose(left @ au.harmonic_basis(beta), direct, rtol=1e-10, atol=1e-14)
+
+
+def test_cli_bad_preset_is_one_line(capsys):
+    from wingbeat.cli import main
+
+    assert main(["authority", "--preset", "no-such-preset"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("wingbeat: error:") and "preset" in err[0]

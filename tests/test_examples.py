@@ -16,6 +16,9 @@ EXPECT = {  # a line each example must print: what it shows
     "tune_lift_gains.py": "altitude settled",
     "gym_hover.py": "rewards after one step",
     "train_ars.py": "beat the zero action: True",
+    "control_authority.py": "directly controllable: F_x, F_z, M_x, M_y, M_z | not: F_y",
+    "averaged_model.py": "64 averaged flights of 6 s in",
+    "full_authority.py": "full-authority to (-1, 1, 0.5): error at 7 s 0.0",
 }
 
 
