@@ -201,16 +201,18 @@ def tick(plant: AveragedPlant, controller, flight: FlightState, index, target, p
     k_rot, psi_0, beta = act
     new = state._replace(body=BodyState(*(jnp.stack(part) for part in body)), k_rot=k_rot, psi_0=psi_0, beta=beta)
     diagnostics = controller.diagnostics(ctrl) if hasattr(controller, "diagnostics") else {}
-    rec = Record(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)), b.rates,
-                 state.beta, state.k_rot, state.psi_0, cmd.k_rot, cmd.psi_0, cmd.beta, m.position, m.angles, crash,
-                 diagnostics)
+    rec = Record(position=b.position, velocity=rotation_matrix(b.attitude) @ b.velocity,
+                 angles=jnp.stack(euler_zxy(b.attitude)), rates=b.rates, beta=state.beta, k_rot=state.k_rot,
+                 psi_0=state.psi_0, command_k_rot=cmd.k_rot, command_psi_0=cmd.psi_0, command_beta=cmd.beta,
+                 measured_position=m.position, measured_angles=m.angles, wind=jnp.zeros(3), crash=crash,
+                 diagnostics=diagnostics)  # still air: the averaged wrench has no airspeed in it
     crash = jnp.where(crash == CRASH_NONE, _crash_code(plant, new), crash)
     new = jax.tree_util.tree_map(lambda a, b_: jnp.where(crash == CRASH_NONE, a, b_), new, state)
     return FlightState(new, ctrl, crash), rec
 
 
 def rollout_averaged(plant: AveragedPlant, controller, initial: FlightState, inputs: Inputs,
-            impulse: Impulse = NO_IMPULSE) -> Record:
+                     impulse: Impulse = NO_IMPULSE) -> Record:
     """``plant.rollout`` on the averaged vehicle: one Record per tick, jit/vmap/grad as there."""
     def body(flight, xs):
         return tick(plant, controller, flight, *xs, impulse)

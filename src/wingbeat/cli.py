@@ -157,24 +157,44 @@ def calibrate(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_
 
 
 SCENARIO_OPTIONS = {"target_m": "--target", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang",
-                    "seed": "--seed", "duration_s": "--duration", "name": "SCENARIO"}
+                    "seed": "--seed", "duration_s": "--duration", "name": "SCENARIO", "wind_m_s": "--wind",
+                    "gust_m_s": "--gust", "gust_start_s": "--gust-start", "gust_length_s": "--gust-length",
+                    "turbulence_m_s": "--turbulence", "turbulence_scale_m": "--turbulence-scale",
+                    "latency_s": "--latency", "sensor_rate_hz": "--sensor-rate", "bias_pos_mm": "--bias-pos",
+                    "bias_ang_deg": "--bias-ang"}
 STUDY_OPTIONS = {"config_toml": "--config", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
                  "impulse_force_N": "--impulse-force", "impulse_torque_Nm": "--impulse-torque",
                  "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario",
-                 "controller": "--controller"}
+                 "controller": "--controller", "wind_m_s": "--gust/--turbulence", "direction_deg": "--direction",
+                 "gust_start_s": "--gust-start", "gust_length_s": "--gust-length"}
 
 
-def _target(text: Optional[str]):
+def _vector(text: Optional[str], option: str = "--target", unit: str = "m"):
+    """Three comma-separated numbers X,Y,Z, or None."""
     if text is None:
         return None
     parts = text.split(",")
     try:
         values = tuple(float(p) for p in parts)
     except ValueError:
-        raise InputError(f"--target: expected three numbers X,Y,Z in m, got {text!r}") from None
+        raise InputError(f"{option}: expected three numbers X,Y,Z in {unit}, got {text!r}") from None
     if len(values) != 3:
-        raise InputError(f"--target: expected three numbers X,Y,Z in m, got {len(values)}")
+        raise InputError(f"{option}: expected three numbers X,Y,Z in {unit}, got {len(values)}")
     return values
+
+
+def _flight_config(config: Optional[Path]) -> dict:
+    """The scenario fields of a config file's [wind] and [sensors] sections."""
+    if config is None or not config.is_file():
+        return {}  # a missing file is reported by the parameters
+    import tomllib
+
+    from .scenario_config import flight_fields
+
+    try:
+        return flight_fields(tomllib.loads(config.read_text()))
+    except tomllib.TOMLDecodeError:
+        return {}  # reported by the parameters, with the file's name
 
 
 @app.command()
@@ -191,16 +211,33 @@ def fly(
     as_json: Annotated[bool, typer.Option("--json", help="print the summary as JSON")] = False,
     animate: Annotated[bool, typer.Option("--animate", help="also write flight.gif, a 3-D view of the flight")] = False,
     slow: Annotated[float, typer.Option("--slow", help="play the animation this many times slower than real time")] = 1.0,
+    wind: Annotated[Optional[str], typer.Option("--wind", help="steady wind VX,VY,VZ, world frame (m/s)")] = None,
+    gust: Annotated[Optional[str], typer.Option("--gust", help="1-cosine gust peak VX,VY,VZ, world frame (m/s)")] = None,
+    gust_start: Annotated[Optional[float], typer.Option("--gust-start", help="gust start (s)")] = None,
+    gust_length: Annotated[Optional[float], typer.Option("--gust-length", help="gust length (s)")] = None,
+    turbulence: Annotated[Optional[float], typer.Option("--turbulence", help="Dryden turbulence intensity, seeded by --seed (m/s)")] = None,
+    turbulence_scale: Annotated[Optional[float], typer.Option("--turbulence-scale", help="Dryden scale length (m)")] = None,
+    latency: Annotated[Optional[float], typer.Option("--latency", help="measurement latency, 0 to 1 (s)")] = None,
+    sensor_rate: Annotated[Optional[float], typer.Option("--sensor-rate", help="sensor sample rate, dividing the control rate (Hz)")] = None,
+    bias_pos: Annotated[Optional[str], typer.Option("--bias-pos", help="position sensor bias X,Y,Z (mm)")] = None,
+    bias_ang: Annotated[Optional[str], typer.Option("--bias-ang", help="angle sensor bias ROLL,PITCH,YAW (deg)")] = None,
 ) -> None:
-    """Fly one of the paper's Section 7 experiments; exit status 3 if the vehicle crashed."""
+    """Fly one of the paper's Section 7 experiments; exit status 3 if the vehicle crashed.
+
+    Wind and sensors come from the options or from the [wind] and [sensors] sections of --config."""
     from .api import fly as fly_flight, get_controller
     from .scenario_config import SCENARIOS, make_scenario
 
     if scenario not in SCENARIOS:
         raise InputError(f"SCENARIO: unknown scenario {scenario!r} (known: {', '.join(SCENARIOS)})")
-    fields = {"name": scenario, "noise_pos_mm": noise_pos, "noise_ang_deg": noise_ang, "seed": seed,
-              "duration_s": duration}
-    if (tgt := _target(target)) is not None:
+    fields = {**_flight_config(config), "name": scenario, "noise_pos_mm": noise_pos, "noise_ang_deg": noise_ang,
+              "seed": seed, "duration_s": duration}
+    options = {"wind_m_s": _vector(wind, "--wind", "m/s"), "gust_m_s": _vector(gust, "--gust", "m/s"),
+               "gust_start_s": gust_start, "gust_length_s": gust_length, "turbulence_m_s": turbulence,
+               "turbulence_scale_m": turbulence_scale, "latency_s": latency, "sensor_rate_hz": sensor_rate,
+               "bias_pos_mm": _vector(bias_pos, "--bias-pos", "mm"), "bias_ang_deg": _vector(bias_ang, "--bias-ang", "deg")}
+    fields.update({name: value for name, value in options.items() if value is not None})
+    if (tgt := _vector(target)) is not None:
         fields["target_m"] = tgt
     sc = make_scenario(SCENARIO_OPTIONS, **fields)
     if not (math.isfinite(slow) and slow > 0):
@@ -259,11 +296,13 @@ def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_
     typer.echo(f"wrote {out}/results.nc, summary.json, success.png ({config.flights} flights)")
     for row in summary.get("pairs", [summary.get("overall")]):
         label = (f"noise {row['noise_pos_mm']:g} mm / {row['noise_ang_deg']:g} deg" if "noise_pos_mm" in row
+                 else f"wind {row['wind_m_s']:g} m/s towards {row['direction_deg']:g} deg" if "wind_m_s" in row
                  else "all impulses")
         med = row["median_arrival_s"]
         lo, hi = row["success_ci95"]
+        held = f", held within 5 cm {row['held_rate']:.0%}" if "held_rate" in row else ""
         typer.echo(f"  {label}: success {row['success_rate']:.0%} [95 % {lo:.0%}-{hi:.0%}] of {row['flights']}, median arrival "
-                   f"{'-' if med is None else f'{med:.2f} s'}")
+                   f"{'-' if med is None else f'{med:.2f} s'}{held}")
 
 
 @study_app.command("noise")
@@ -303,6 +342,38 @@ def study_perturbation(
                duration_s=duration, impulse_force_N=parse_span(impulse_force, "--impulse-force"),
                impulse_torque_Nm=parse_span(impulse_torque, "--impulse-torque"), preset=preset,
                sets=tuple(set_ or ()), chunk_size=chunk_size, controller=controller)
+
+
+@study_app.command("wind")
+def study_wind(
+    ctx: typer.Context,
+    runs: RunsOpt, out: StudyOut,
+    gust: Annotated[Optional[str], typer.Option("--gust", help="1-cosine gust peaks M/S,M/S,...")] = None,
+    turbulence: Annotated[Optional[str], typer.Option("--turbulence", help="Dryden intensities M/S,M/S,... (instead of --gust)")] = None,
+    direction: Annotated[str, typer.Option("--direction", help="horizontal headings DEG,DEG,... from +x towards +y")] = "0",
+    gust_start: Annotated[float, typer.Option("--gust-start", help="gust start (s)")] = 2.0,
+    gust_length: Annotated[float, typer.Option("--gust-length", help="gust length (s)")] = 0.5,
+    scenario: Annotated[str, typer.Option("--scenario", help="perturbation (hover, no blow) or target-seek")] = "perturbation",
+    noise_pos: Annotated[float, typer.Option("--noise-pos", help="position noise, standard deviation (mm)")] = 0.0,
+    noise_ang: Annotated[float, typer.Option("--noise-ang", help="angle noise, standard deviation (deg)")] = 0.0,
+    seed: SeedOpt = 0, duration: DurationOpt = 6.0,
+    preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+    controller: ControllerOpt = "mahjoubi2012", workers: WorkersOpt = None, scheduler: SchedulerOpt = None,
+    force: ForceOpt = False, chunk_size: ChunkOpt = 32,
+) -> None:
+    """Success (and hold within 5 cm) over gust peak or turbulence intensity and direction."""
+    from .study import parse_levels
+
+    if (gust is None) == (turbulence is None):
+        raise InputError("--gust, --turbulence: give one of them (the levels to study)")
+    levels = parse_levels(gust if gust is not None else turbulence, "--gust" if gust is not None else "--turbulence")
+    if any(v < 0 for v in levels):
+        raise InputError(f"{'--gust' if gust is not None else '--turbulence'}: levels must be >= 0 (got {levels})")
+    _run_study(ctx, out, workers, scheduler, force, config, kind="wind", scenario=scenario, runs=runs, seed=seed,
+               duration_s=duration, disturbance="gust" if gust is not None else "turbulence", wind_m_s=levels,
+               direction_deg=parse_levels(direction, "--direction"), gust_start_s=gust_start, gust_length_s=gust_length,
+               noise_pos_mm=(noise_pos,), noise_ang_deg=(noise_ang,), preset=preset, sets=tuple(set_ or ()),
+               chunk_size=chunk_size, controller=controller)
 
 
 @app.command()
