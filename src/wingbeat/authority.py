@@ -113,10 +113,11 @@ def authority(params: Params, setup=None) -> Authority:
     s = flight_setup(params) if setup is None else setup
     u0 = trim_inputs(s.trim)
     n = params.numerics
-    fn = jax.jit(lambda u: wrench(s.vehicle, u, wing_steps(s), n.max_cycles, n.periodic_tol))
-    w0 = np.asarray(fn(jnp.asarray(u0)))
-    jac = np.asarray(jax.jit(jax.jacfwd(lambda u: wrench(s.vehicle, u, wing_steps(s), n.max_cycles,
-                                                            n.periodic_tol)))(jnp.asarray(u0)))
+    def both(u):
+        w = wrench(s.vehicle, u, wing_steps(s), n.max_cycles, n.periodic_tol)
+        return w, w
+
+    jac, w0 = (np.asarray(a) for a in jax.jit(jax.jacfwd(both, has_aux=True))(jnp.asarray(u0)))
     u_scale, w_scale = scales(params)
     scaled = jac * u_scale[None, :] / w_scale[:, None]
     left, sv, right = np.linalg.svd(scaled)
@@ -199,24 +200,23 @@ PLANES = (("M_x", "M_z", "roll against yaw moment"), ("F_x", "F_z", "surge again
           ("F_y", "M_x", "lateral force against roll moment"))
 
 
-def attainable_figure(params: Params, path, setup=None, grid: dict | None = None):
-    """The attainable cycle-mean wrench over the actuator box in three planes, with the hover trim (PNG)."""
+def attainable_figure(params: Params, path, trim_wrench, setup=None, grid: dict | None = None):
+    """The attainable cycle-mean wrench over the actuator box in three planes, with the wrench at the
+    hover trim (``trim_wrench``, e.g. ``control_authority(params)["trim_wrench"]``) marked (PNG)."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from scipy.spatial import ConvexHull
 
-    from .plots import _save
-
     from .api import flight_setup
+    from .plots import _save
 
     s = flight_setup(params) if setup is None else setup
     grid = attainable(params, s) if grid is None else grid
-    u_scale, w_scale = scales(params)
+    w_scale = scales(params)[1]
     w = grid["wrench"] / w_scale
-    trim = np.asarray(jax.jit(lambda u: wrench(s.vehicle, u, wing_steps(s)))(jnp.asarray(trim_inputs(s.trim))))
-    trim = trim / w_scale
+    trim = np.asarray(trim_wrench) / w_scale
     fig, axes = plt.subplots(1, len(PLANES), figsize=(13, 4.2))
     for ax, (a, b, title) in zip(axes, PLANES):
         i, j = WRENCH.index(a), WRENCH.index(b)

@@ -143,7 +143,7 @@ def section(out: Path, log=print) -> str:
     log("Authority: the cycle-mean wrench Jacobian at the hover trim")
     result = authority.control_authority(params)
     write_json(result, folder / "authority.json")
-    authority.attainable_figure(params, folder / "attainable.png")
+    authority.attainable_figure(params, folder / "attainable.png", result["trim_wrench"])
     log("Averaged model against the full one on the Section 7 flights")
     from .averaged import map_error
 

@@ -424,7 +424,7 @@ def authority(
         from .results import write_json
 
         write_json(result, out / "authority.json")
-        attainable_figure(p, out / "attainable.png")
+        attainable_figure(p, out / "attainable.png", result["trim_wrench"])
     typer.echo(json.dumps(result) if as_json else text(result))
     if out is not None:
         typer.echo(f"wrote {out}/authority.json, attainable.png", err=True)
