@@ -253,9 +253,8 @@ def full_authority(params: Params, gains: FullAuthorityGains | None = None) -> F
     import math
 
     from .api import flight_setup
-    from .controller import samples_per_cycle
-
     from .averaged import wrench_map
+    from .controller import samples_per_cycle
 
     c, b = params.controller, params.body
     psi0, beta = math.radians(c.psi0_max_deg), math.radians(c.beta_max_deg)
@@ -276,7 +275,7 @@ def directions(radius: float = 1.2) -> np.ndarray:
     return radius * grid / np.linalg.norm(grid, axis=1, keepdims=True)
 
 
-def seek_scores(rec, targets, dt: float, request_s: float = 1.0) -> dict:
+def seek_scores(rec, targets, dt: float) -> dict:
     """Per flight of a batched target seek: arrival (first time after which it stays within 5 cm, inf if it
     does not) and the largest error from 6 s to the end."""
     t = np.arange(rec.position.shape[1]) * dt
