@@ -27,6 +27,8 @@ _EXPORTS = {
     "Measurement": "controller", "Reference": "controller", "Mahjoubi2012": "controller",
     "make_controller": "controller",
     "Command": "vehicle", "VehicleState": "vehicle",
+    "control_authority": "authority", "averaged_plant": "averaged", "rollout_averaged": "averaged",
+    "fly_averaged": "averaged", "FullAuthority": "full_authority", "FullAuthorityGains": "full_authority",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]
@@ -34,7 +36,8 @@ __all__ = sorted(_EXPORTS) + ["__version__"]
 
 _SUBMODULES = {"aero", "api", "body", "cache", "calibrate", "controller", "envs", "errors", "flight", "forcemap",
                "joint", "params", "planform", "plant", "plots", "results", "scenarios", "sensitivity", "study", "vehicle",
-               "wing", "animate", "wind", "stability", "wind_report"}
+               "wing", "animate", "wind", "stability", "wind_report", "authority", "averaged", "full_authority",
+               "authority_report"}
 
 
 def __getattr__(name):

@@ -25,7 +25,7 @@ app.add_typer(study_app, name="study")
 PresetOpt = Annotated[str, typer.Option("--preset", help="parameter preset (see `wingbeat params --list`)")]
 ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="TOML file of parameter overrides")]
 SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="NAME=VALUE override, e.g. wing.J_psi=1e-9")]
-ControllerOpt = Annotated[str, typer.Option("--controller", help="controller: mahjoubi2012 (the paper's) or "
+ControllerOpt = Annotated[str, typer.Option("--controller", help="controller: mahjoubi2012 (the paper's), full-authority or "
                                                                   "MODULE:FACTORY, a function of the parameters")]
 
 
@@ -405,6 +405,29 @@ def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")]
     from .reproduce import run
 
     run(out, log=lambda msg: typer.echo(msg, err=True))
+
+
+@app.command()
+def authority(
+    preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object")] = False,
+    out: Annotated[Optional[Path], typer.Option("--out", help="folder for authority.json and attainable.png")] = None,
+) -> None:
+    """Control authority at the hover trim: the cycle-mean wrench Jacobian over the five inputs, its SVD."""
+    if out is not None:
+        _writable(out / "authority.json")
+    from .authority import attainable_figure, control_authority, text
+
+    p = _params(preset, config, set_)
+    result = control_authority(p)
+    if out is not None:
+        from .results import write_json
+
+        write_json(result, out / "authority.json")
+        attainable_figure(p, out / "attainable.png", result["trim_wrench"])
+    typer.echo(json.dumps(result) if as_json else text(result))
+    if out is not None:
+        typer.echo(f"wrote {out}/authority.json, attainable.png", err=True)
 
 
 def parse_range(text: str, name: str):
