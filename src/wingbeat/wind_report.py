@@ -12,7 +12,11 @@ GUST_LEVELS = (0.0, 0.25, 0.5, 1.0, 1.5, 2.0)   # m/s, peak of a 0.5 s 1-cosine 
 GUST_HEADINGS = (0.0, 90.0, 180.0, 270.0)       # deg: from ahead of the vehicle... to its right
 GUST_STUDY = dict(kind="wind", disturbance="gust", runs=1, seed=2012, duration_s=6.0, wind_m_s=GUST_LEVELS,
                   direction_deg=GUST_HEADINGS, gust_length_s=0.5, chunk_size=24)
-AERO = {"paper's (wings see only the stroke)": (), "body-relative": ("aero.body_relative=true",)}
+# (aerodynamics, its --set items, controller): the paper's controller in both aerodynamics, and the
+# full-authority controller (issue 12) in the paper's
+CASES = (("paper's (wings see only the stroke)", (), "mahjoubi2012"),
+         ("body-relative", ("aero.body_relative=true",), "mahjoubi2012"),
+         ("paper's (wings see only the stroke)", (), "full-authority"))
 
 
 def _g(x: float) -> str:
@@ -74,20 +78,20 @@ def gust_section(out: Path, log=print) -> str:
     """The paper's controller in 1-cosine gusts: hovering (held within 5 cm) and the target seek."""
     from .study import make_config, run_study
 
-    lines = ["| aerodynamics | experiment | gust peak [m/s] held / reached in all 4 directions | first failing |",
-             "|---|---|---|---|"]
-    for label, sets in AERO.items():
+    lines = ["| controller | aerodynamics | experiment | gust peak [m/s] held / reached in all 4 directions | first failing |",
+             "|---|---|---|---|---|"]
+    for label, sets, controller in CASES:
         for scenario, start, key in (("perturbation", 2.0, "held"), ("target-seek", 2.0, "success")):
-            config = make_config(**GUST_STUDY, scenario=scenario, gust_start_s=start, sets=sets)
-            folder = out / "wind-study" / f"{scenario}-{'relative' if sets else 'paper'}"
-            log(f"Moving air: {config.flights} {scenario} flights in gusts ({label} aerodynamics)")
+            config = make_config(**GUST_STUDY, scenario=scenario, gust_start_s=start, sets=sets, controller=controller)
+            folder = out / "wind-study" / f"{scenario}-{'relative' if sets else 'paper'}-{controller}"
+            log(f"Moving air: {config.flights} {scenario} flights in gusts ({controller}, {label} aerodynamics)")
             summary = run_study(folder, config, progress=False, log=log)
             ok = {w: all(p[f"{key}_rate"] == 1.0 for p in summary["pairs"] if p["wind_m_s"] == w) for w in GUST_LEVELS}
             passed = [w for w in GUST_LEVELS if all(ok[v] for v in GUST_LEVELS if v <= w)]
             failing = [p for p in summary["pairs"] if p[f"{key}_rate"] < 1.0]
             first = min(failing, key=lambda p: (p["wind_m_s"], p["direction_deg"]), default=None)
             what = "hover (held within 5 cm)" if key == "held" else "target seek (reached by 6 s)"
-            lines.append(f"| {label} | {what} | {f'up to {max(passed):g}' if passed else 'not even in still air'} | "
+            lines.append(f"| {controller} | {label} | {what} | {f'up to {max(passed):g}' if passed else 'not even in still air'} | "
                          + ("none" if first is None else f"{first['wind_m_s']:g} m/s towards {first['direction_deg']:g} deg")
                          + " |")
     return "\n".join(lines)
@@ -115,11 +119,11 @@ by the paper's controller with nothing retuned:
 
 {physical}
 
-**Gusts** (preset `mahjoubi2012`, the paper's controller, no sensor noise; a 0.5 s 1-cosine gust from
+**Gusts** (preset `mahjoubi2012`, the paper's controller and the full-authority one, no sensor noise; a 0.5 s 1-cosine gust from
 t = 2 s, peaks {levels} m/s, towards 0, 90, 180 and 270 deg, i.e. from behind, from the right, from ahead and
 from the left; one flight per cell, since nothing else is random):
 
 {gusts}
 
-Files: `wind-study/<experiment>-<aerodynamics>/` (results.nc, summary.json, success.png).
+Files: `wind-study/<experiment>-<aerodynamics>-<controller>/` (results.nc, summary.json, success.png).
 """.replace("{PHYSICAL}", PHYSICAL)
