@@ -51,3 +51,27 @@ def test_second_process_reuses_the_trim_and_compiles_as_few(tmp_path):
     # forces: its periodic solve; fly: the trim solve and the flight (the controller's initial state
     # is compiled into the flight)
     assert first["compiles"] == {"forces": 1, "fly": 2}
+
+
+def test_an_exported_flight_flies_bitwise_like_the_traced_one(params, monkeypatch, tmp_path):
+    """The traced flight kept in the cache (jax.export) gives the numbers of jit to the last bit, and a
+    change of the package's source makes a new entry rather than reusing the old one."""
+    import numpy as np
+
+    from wingbeat import cache, scenarios
+    from wingbeat.api import flight_setup
+
+    monkeypatch.setenv("WINGBEAT_CACHE_DIR", str(tmp_path))
+    s = flight_setup(params)
+    sc = scenarios.make_scenario(name="hover-takeoff", duration_s=0.2)
+    rec, _ = scenarios.fly(s, sc)
+    ctrl = scenarios.paper_controller(s)
+    traced = scenarios._compiled[(False, False)](scenarios.plant(s), ctrl, *scenarios._start(s),
+                                                scenarios.flight_inputs(s, sc), scenarios.impulse(sc)).numpy()
+    for a, b in zip(rec, traced):
+        if isinstance(a, np.ndarray):
+            assert np.array_equal(a, b)
+    assert len(list((tmp_path / "exported").glob("*.pickle"))) == 1
+    monkeypatch.setattr(cache, "source_digest", lambda: "edited")
+    scenarios.fly(s, sc)
+    assert len(list((tmp_path / "exported").glob("*.pickle"))) == 2

@@ -1,4 +1,4 @@
-"""The on-disk cache: hover trims and JAX's compiled executables, reused by every later process.
+"""The on-disk cache: hover trims, traced flights and JAX's compiled executables, reused by every later process.
 
 It lives in the user cache folder (platformdirs), or in ``$WINGBEAT_CACHE_DIR``; setting that to
 ``off`` turns both caches off.  Deleting the folder changes no result, only the time: an entry
@@ -8,9 +8,11 @@ of everything they depend on and of the package version, and are written atomica
 
 from __future__ import annotations
 
+import functools
 import hashlib
 import json
 import os
+import pickle
 from pathlib import Path
 
 from . import __version__
@@ -81,3 +83,72 @@ def use_compilation_cache() -> None:
     jax.config.update("jax_persistent_cache_min_compile_time_secs", COMPILE_TIME_MIN_S)
     jax.config.update("jax_persistent_cache_min_entry_size_bytes", 0)
     _compile_cache_on = True
+
+
+@functools.cache
+def source_digest() -> str:
+    """A hash of every source file of the package: a traced computation is reused only by the code that traced it."""
+    root = Path(__file__).parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*.py")):
+        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()[:32]
+
+
+_exported: dict = {}  # entry name -> (jax.export.Exported, output tree), loaded in this process
+
+
+def exported_call(name: str, fn, jitted, args: tuple):
+    """``jitted(*args)`` (``jitted`` is ``jax.jit(fn)``), without tracing ``fn`` again in a later process.
+
+    Tracing a flight (thousands of small operations) takes longer than running it.  The first call
+    exports the traced computation (``jax.export``) into ``<cache folder>/exported``, keyed by a hash
+    of the arguments' structure, types and shapes, the package's source, and the JAX version and
+    backend; later processes deserialize it, and JAX's compilation cache supplies the executable.
+    The same computation, compiled the same way: the numbers are the same to the last bit.
+    ``fn`` must depend on the package's own code only (no plug-ins: their source is not hashed).
+    """
+    import jax
+    import numpy as np
+    from jax import export
+
+    root = folder()
+    if root is None:
+        return jitted(*args)
+    leaves, tree = jax.tree_util.tree_flatten(args)
+    types = [(type(x).__name__, np.shape(x), np.result_type(x).name) for x in leaves]
+    entry = key("exported", name, str(tree), types, source_digest(), jax.__version__, jax.default_backend())
+    if entry not in _exported:
+        path = root / "exported" / f"{entry}.pickle"
+        try:
+            blob, out_tree = pickle.loads(path.read_bytes())
+            _exported[entry] = (export.deserialize(bytearray(blob)), out_tree)
+        except Exception:  # missing, unreadable or of another layout: export again
+            _exported[entry] = _export(fn, tree, leaves)
+            _store_bytes(path, pickle.dumps((_exported[entry][0].serialize(), _exported[entry][1])))
+    exp, out_tree = _exported[entry]
+    return jax.tree_util.tree_unflatten(out_tree, exp.call(*leaves))
+
+
+def _export(fn, tree, leaves):
+    """``fn`` traced as a function of the flattened arguments, and the tree of its results."""
+    import jax
+    from jax import export
+
+    out = {}
+
+    def flat(*leaves):
+        result, out["tree"] = jax.tree_util.tree_flatten(fn(*jax.tree_util.tree_unflatten(tree, leaves)))
+        return result
+
+    return export.export(jax.jit(flat))(*leaves), out["tree"]
+
+
+def _store_bytes(path: Path, data: bytes) -> None:
+    from .results import atomic_path
+
+    try:
+        with atomic_path(path) as tmp:
+            tmp.write_bytes(data)
+    except OSError:
+        pass

@@ -6,6 +6,7 @@ Forces are reported per wing in units of the body weight m_body g, as the paper 
 from __future__ import annotations
 
 import math
+from functools import partial
 
 import jax.numpy as jnp
 import numpy as np
@@ -14,7 +15,8 @@ from tqdm.auto import tqdm
 from . import __version__, cache
 from .errors import DivergenceError
 from .params import Params, check_joint_setting, check_set_point, check_stiffness
-from .wing import cycle_history_jit, periodic_state_batch_jit, periodic_state_jit, stable_steps, wing_model
+from .wing import (cycle_history_jit, periodic_state, periodic_state_batch_jit, periodic_state_jit, stable_steps,
+                   wing_model)
 
 
 def _numerics(params: Params, model, k_max: float) -> dict:
@@ -29,7 +31,13 @@ def _periodic(params: Params, k_rot: float, psi0_deg: float):
     cache.use_compilation_cache()
     model = wing_model(params)
     num = _numerics(params, model, k_rot)
-    st = periodic_state_jit(model, k_rot, math.radians(psi0_deg), **num)
+    steps, cycles = num["steps"], num["max_cycles"]
+
+    def solve(periodic, model, k_rot, psi_0, tol):
+        return periodic(model, k_rot, psi_0, steps=steps, max_cycles=cycles, tol=tol)
+
+    st = cache.exported_call(f"periodic-state-{steps}-{cycles}", partial(solve, periodic_state),
+                             partial(solve, periodic_state_jit), (model, k_rot, math.radians(psi0_deg), num["tol"]))
     if not np.all(np.isfinite(np.asarray(st.state))):
         period, n = 1.0 / params.stroke.frequency_hz, int(st.cycles)
         psi, rate = np.asarray(st.cycle_start).tolist()

@@ -12,8 +12,8 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import quad
 
+from . import cache
 from .params import PlanformTable, Wing
 
 # The paper's wing (Fig 5) is not tabulated.  This beta-shaped chord reproduces all three of its
@@ -29,6 +29,7 @@ class Planform:
     chord: Callable[[float], float]
     table: tuple[tuple[float, ...], tuple[float, ...]] | None = None  # (r, c) of a piecewise-linear chord
     name: str = "custom"
+    key: tuple | None = None  # what fixes ``chord``, when known: its integrals are then kept in the on-disk cache
 
     @classmethod
     def from_function(cls, chord: Callable[[float], float], name: str = "custom") -> Planform:
@@ -44,12 +45,12 @@ class Planform:
 
     @classmethod
     def rectangle(cls, chord_ratio: float) -> Planform:
-        return cls(chord=lambda x: chord_ratio, name=f"rectangle c/R={chord_ratio:g}")
+        return cls(chord=lambda x: chord_ratio, name=f"rectangle c/R={chord_ratio:g}", key=("rectangle", chord_ratio))
 
     @classmethod
     def mahjoubi2012(cls) -> Planform:
         a, p, q = MAHJOUBI2012_SHAPE
-        return cls(chord=lambda x: a * x**p * (1.0 - x) ** q, name="mahjoubi2012")
+        return cls(chord=lambda x: a * x**p * (1.0 - x) ** q, name="mahjoubi2012", key=("mahjoubi2012", a, p, q))
 
     @classmethod
     def from_wing(cls, wing: Wing) -> Planform:
@@ -69,8 +70,17 @@ class Planform:
             nodes = mid[:, None] + half[:, None] * x
             chord = np.interp(nodes, r, c)
             return float(np.sum(half[:, None] * w * chord**chord_power * nodes**radius_power))
+        # Adaptive quadrature; its result is cached, so that a process need not import scipy.integrate (0.3 s)
+        name = None if self.key is None else cache.key("planform-moment", self.key, chord_power, radius_power)
+        stored = None if name is None else cache.load("planform", name)
+        if isinstance(stored, float):
+            return stored
+        from scipy.integrate import quad
+
         value, _ = quad(lambda x: self.chord(x) ** chord_power * x**radius_power, 0.0, 1.0,
                         limit=200, epsabs=1e-13, epsrel=1e-11)
+        if name is not None:
+            cache.store("planform", name, value)
         return value
 
 

@@ -14,10 +14,11 @@ import xarray as xr  # noqa: E402
 from .results import atomic_path  # noqa: E402
 
 
-def _save(fig, path: Path) -> Path:
+def _save(fig, path: Path, tight: bool = True) -> Path:
+    """``tight`` crops the margins, at the cost of drawing the figure twice."""
     path = Path(path)
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=120, bbox_inches="tight", format="png")
+        fig.savefig(tmp, dpi=120, bbox_inches="tight" if tight else None, format="png")
     plt.close(fig)
     return path
 
@@ -181,8 +182,9 @@ def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
     for a in ax[6:]:
         a.set_xlabel("time [s]")
     fig.suptitle(title or flight_title(json.loads(ds.attrs["scenario"])))
-    fig.tight_layout()
-    return fig if path is None else _save(fig, path)
+    # fixed margins: tight_layout and a tight bounding box would draw the figure three times (0.5 s)
+    fig.subplots_adjust(left=0.07, right=0.985, bottom=0.05, top=0.95, wspace=0.2, hspace=0.1)
+    return fig if path is None else _save(fig, path, tight=False)
 
 
 def study_figure(ds: xr.Dataset, summary: dict, kind: str, path: Path) -> Path:

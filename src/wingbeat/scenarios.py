@@ -15,7 +15,7 @@ import jax.numpy as jnp
 import numpy as np
 import xarray as xr
 
-from . import __version__
+from . import __version__, cache
 from .controller import Mahjoubi2012
 from .flight import Setup, hover_command, initial_vehicle, plant, step_sizes
 from .params import Params
@@ -102,8 +102,12 @@ def fly(setup: Setup, scenario: Scenario, controller=None) -> tuple[Record, floa
     """One flight (compiled), by default under the paper's controller: its records (numpy) and wall time."""
     controller = paper_controller(setup) if controller is None else controller
     begin = time.perf_counter()
-    rec = _compiled_flight(controller, False)(plant(setup), controller, *_start(setup), flight_inputs(setup, scenario),
-                                              impulse(scenario))
+    args = (plant(setup), controller, *_start(setup), flight_inputs(setup, scenario), impulse(scenario))
+    flight = _compiled_flight(controller, False)
+    if flight is _compiled[(False, False)] and type(controller).__module__.startswith("wingbeat."):
+        rec = cache.exported_call("flight", _fly, flight, args)  # a later process need not trace it again
+    else:
+        rec = flight(*args)
     rec = rec.numpy()
     return rec, time.perf_counter() - begin
 
