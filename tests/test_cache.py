@@ -27,8 +27,9 @@ for name, argv in (("forces", ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "
     compiles.clear()
     assert main(argv) == 0
     counts[name] = len(compiles)
+heavy = sorted(m for m in ("xarray", "dask", "scipy.integrate") if m in sys.modules)  # not needed on the path
 trim = F._trim_json(F.setup(load_params()).trim)
-print(json.dumps({"compiles": counts, "solves": len(solves), "trim": trim}))
+print(json.dumps({"compiles": counts, "solves": len(solves), "trim": trim, "heavy": heavy}))
 """
 
 
@@ -45,6 +46,7 @@ def test_second_process_reuses_the_trim_and_compiles_as_few(tmp_path):
     assert first["solves"] == 1 and list((tmp_path / "cache" / "trim").glob("*.json"))
     second = _run(tmp_path / "cache", tmp_path / "b")
     assert second["solves"] == 0  # read from the cache
+    assert first["heavy"] == ["scipy.integrate"] and second["heavy"] == []  # the planform's integrals are cached too
     assert second["trim"] == first["trim"]  # every float, exactly
     a, b = (xr.load_dataset(tmp_path / d / "trajectory.nc") for d in "ab")
     xr.testing.assert_identical(a.drop_attrs(), b.drop_attrs())

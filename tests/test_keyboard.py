@@ -200,3 +200,25 @@ def test_animation_draws_the_wings_where_the_stroke_and_pitch_put_them(tmp_path,
     animate(ds, tmp_path / "flight.gif")
     with Image.open(tmp_path / "flight.gif") as gif:
         assert gif.n_frames == 4 and gif.info["duration"] == 100  # real time: 0.1 s per frame
+
+
+def test_a_trajectory_written_without_xarray_reads_back_as_xarray_writes_it(tmp_path):
+    """`fly` writes trajectory.nc with netCDF4 itself (no xarray, no dask): same Dataset, same encoding."""
+    import netCDF4
+    import xarray as xr
+
+    from wingbeat.results import write_netcdf
+    from wingbeat.scenarios import Trajectory
+
+    n = 5
+    traj = Trajectory({"position": (("time", "axis"), np.arange(3.0 * n).reshape(n, 3), {"units": "m", "long_name": "p"}),
+                       "crash": (("time",), np.zeros(n, "i1"), {"units": "1", "long_name": "c"})},
+                      {"time": (np.arange(n) * 0.01, {"units": "s"}), "axis": (np.array(["x", "y", "z"]), {})},
+                      {"scenario": "{}", "samples_per_stroke": 4, "step_s": 2e-4})
+    ours, theirs = write_netcdf(traj, tmp_path / "a.nc"), write_netcdf(traj.dataset(), tmp_path / "b.nc")
+    xr.testing.assert_identical(xr.load_dataset(ours), xr.load_dataset(theirs))
+    with netCDF4.Dataset(ours) as a, netCDF4.Dataset(theirs) as b:
+        assert a.__dict__.keys() == b.__dict__.keys()
+        for name in b.variables:
+            va, vb = a[name], b[name]
+            assert (va.dtype, va.dimensions, va.ncattrs()) == (vb.dtype, vb.dimensions, vb.ncattrs()), name

@@ -6,7 +6,7 @@ Units: SI everywhere (m, kg, s, N, rad) except where a name ends in ``_deg`` (de
 from __future__ import annotations
 
 import dataclasses
-from functools import lru_cache
+import functools
 from pathlib import Path
 from typing import Any
 
@@ -64,7 +64,7 @@ def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | N
                           max_cycles=n.max_cycles, tol=n.periodic_tol)
 
 
-@lru_cache(maxsize=8)
+@functools.lru_cache(maxsize=8)
 def _setup(params_json: str):
     from .flight import setup
 
@@ -93,20 +93,25 @@ def get_controller(name_or_object, params: Params):
 
 @dataclasses.dataclass
 class Flight:
-    """One flight: its trajectory (xarray Dataset, the contents of trajectory.nc) and summary."""
+    """One flight: its trajectory (the contents of trajectory.nc) and summary."""
 
-    dataset: Any        # xarray.Dataset, one sample per control tick
+    trajectory: Any     # wingbeat.scenarios.Trajectory: the arrays of trajectory.nc, one sample per control tick
     summary: dict       # the numbers of summary.json
     record: Any         # the raw per-tick arrays (wingbeat.plant.Record, numpy)
     params: Params
     scenario: Any       # wingbeat.scenarios.Scenario
     controller: Any
 
+    @functools.cached_property
+    def dataset(self):
+        """The trajectory as an xarray Dataset, as trajectory.nc reads back (built on first use)."""
+        return self.trajectory.dataset()
+
     def plot(self, path: str | Path | None = None, title: str | None = None):
         """The eight-panel figure of the paper's Figs 13-17: written to ``path`` (PNG), or returned."""
         from .plots import flight_figure
 
-        return flight_figure(self.dataset, None if path is None else Path(path), title)
+        return flight_figure(self.trajectory, None if path is None else Path(path), title)
 
     def animate(self, path: str | Path, slow: float = 1.0) -> Path:
         """A GIF of the flight in 3-D (body, wings at stroke and pitch, path, target); ``slow`` > 1 slows it."""
@@ -119,7 +124,7 @@ class Flight:
         from .results import write_json, write_netcdf
 
         folder = Path(folder)
-        write_netcdf(self.dataset, folder / "trajectory.nc")
+        write_netcdf(self.trajectory, folder / "trajectory.nc")
         self.plot(folder / "figure.png")
         write_json(self.summary, folder / "summary.json")
         return folder
@@ -143,7 +148,7 @@ def fly(params: Params, scenario_or_name="target-seek", controller="mahjoubi2012
     ``noise_ang_deg``, ...); ``seed`` fixes the measurement noise.  ``controller`` is a built-in
     name, ``"module:factory"`` or a controller object (docs/api.md, "Controllers").
     """
-    from .scenarios import fly as fly_scenario, summarize, to_dataset
+    from .scenarios import fly as fly_scenario, summarize, trajectory
 
     if seed is not None:
         scenario_fields["seed"] = seed
@@ -152,7 +157,7 @@ def fly(params: Params, scenario_or_name="target-seek", controller="mahjoubi2012
     s = flight_setup(params)
     rec, wall = fly_scenario(s, sc, ctrl)
     summary = {**summarize(s, sc, rec, wall), "controller": _name(ctrl)}
-    return Flight(to_dataset(s, params, sc, rec, ctrl), summary, rec, params, sc, ctrl)
+    return Flight(trajectory(s, params, sc, rec, ctrl), summary, rec, params, sc, ctrl)
 
 
 def _name(ctrl) -> str:

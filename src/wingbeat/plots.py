@@ -3,15 +3,18 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
-import xarray as xr  # noqa: E402
 
 from .results import atomic_path  # noqa: E402
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 
 def _save(fig, path: Path, tight: bool = True) -> Path:
@@ -129,14 +132,15 @@ def flight_title(scenario: dict) -> str:
 
 
 def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
-    """The eight panels (a-h) of the paper's Figs 13-17 from a trajectory.nc dataset.
+    """The eight panels (a-h) of the paper's Figs 13-17 from a trajectory.nc dataset (or a
+    :class:`wingbeat.scenarios.Trajectory`: anything with ``ds[name]`` and ``ds.attrs``).
 
     Written as PNG to ``path`` (returned); with no path, the open matplotlib Figure is returned."""
     import json
 
     scenario = json.loads(ds.attrs["scenario"])["name"]
-    t = ds.time.values
-    pos, tgt, ang = ds.position, ds.target, ds.angles_deg
+    t, pos, tgt, ang, beta, k_rot, psi0, pitch_ref = (np.asarray(ds[name]) for name in (
+        "time", "position", "target", "angles_deg", "beta_deg", "k_rot", "psi0_deg", "pitch_ref_deg"))
     n = int(ds.attrs.get("samples_per_stroke", 1))
 
     def stroke_mean(x):  # the body shakes at the wing beat: lines are means over one stroke
@@ -155,7 +159,7 @@ def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
 
     ax[2].plot(t, ang[:, 1], "C0", lw=0.5, alpha=0.35)
     ax[2].plot(t, stroke_mean(ang[:, 1]), "C0", label="pitch (stroke mean)")
-    ax[2].plot(t, ds.pitch_ref_deg, "k--", lw=0.8, label="pitch reference")
+    ax[2].plot(t, pitch_ref, "k--", lw=0.8, label="pitch reference")
     if scenario in ("target-seek", "perturbation"):  # Figs 15-17: c pitch and roll, d yaw
         ax[2].plot(t, stroke_mean(ang[:, 0]), "C3", label="roll")
         ax[3].plot(t, ang[:, 2], "C1", label="yaw")
@@ -166,14 +170,14 @@ def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
         ax[3].plot(t, stroke_mean(ang[:, 0]), "C3", label="roll")
         ax[2].set_ylabel("c  pitch [deg]")
         ax[3].set_ylabel("d  yaw, roll [deg]")
-    ax[4].plot(t, ds.beta_deg, "C4")
+    ax[4].plot(t, beta, "C4")
     ax[4].set_ylabel("e  stroke bias beta [deg]")
-    ax[5].plot(t, ds.k_rot[:, 0] * 1e3, "C0", label="left")
-    ax[5].plot(t, ds.k_rot[:, 1] * 1e3, "C1--", label="right")
+    ax[5].plot(t, k_rot[:, 0] * 1e3, "C0", label="left")
+    ax[5].plot(t, k_rot[:, 1] * 1e3, "C1--", label="right")
     ax[5].set_ylabel("f  k_rot [1e-3 N m/rad]")
-    ax[6].plot(t, ds.psi0_deg[:, 0], "C0")
+    ax[6].plot(t, psi0[:, 0], "C0")
     ax[6].set_ylabel("g  psi_0 left [deg]")
-    ax[7].plot(t, ds.psi0_deg[:, 1], "C1")
+    ax[7].plot(t, psi0[:, 1], "C1")
     ax[7].set_ylabel("h  psi_0 right [deg]")
     for a in ax:
         a.grid(alpha=0.3)

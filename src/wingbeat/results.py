@@ -27,10 +27,34 @@ def atomic_path(path: Path):
 
 
 def write_netcdf(ds, path: Path) -> Path:
-    """An xarray Dataset as netCDF4."""
+    """An xarray Dataset, or a :class:`wingbeat.scenarios.Trajectory`, as netCDF4."""
     with atomic_path(path) as tmp:
-        ds.to_netcdf(tmp, format="NETCDF4")
+        if hasattr(ds, "to_netcdf"):
+            ds.to_netcdf(tmp, format="NETCDF4")
+        else:
+            _write_trajectory(ds, tmp)
     return Path(path)
+
+
+def _write_trajectory(traj, path: Path) -> None:
+    """A Trajectory written with netCDF4 itself, encoded as xarray encodes its Dataset (floats with a
+    NaN fill value, strings variable-length), so that ``xarray.load_dataset`` reads back the same
+    Dataset; without importing xarray and dask, which cost more than the flight."""
+    import netCDF4
+    import numpy as np
+
+    with netCDF4.Dataset(path, "w", format="NETCDF4") as nc:
+        for name, (values, _) in traj.coords.items():
+            nc.createDimension(name, len(values))
+        columns = {**traj.variables, **{name: ((name,), values, meta) for name, (values, meta) in traj.coords.items()}}
+        for name, (dims, values, meta) in columns.items():
+            values = np.asarray(values)
+            text = values.dtype.kind in "US"
+            var = nc.createVariable(name, str if text else values.dtype, dims,
+                                    fill_value=np.nan if values.dtype.kind == "f" else None)
+            var.setncatts(meta)
+            var[:] = values.astype(object) if text else values
+        nc.setncatts(traj.attrs)
 
 
 def write_text(text: str, path: Path) -> Path:

@@ -7,13 +7,14 @@ that differ only in noise seed, noise levels or impulse, batched with vmap.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
+from typing import TYPE_CHECKING
 
 import jax
 import jax.numpy as jnp
 import numpy as np
-import xarray as xr
 
 from . import __version__, cache
 from .controller import Mahjoubi2012
@@ -21,6 +22,9 @@ from .flight import Setup, hover_command, initial_vehicle, plant, step_sizes
 from .params import Params
 from .plant import CRASH_TILT, Impulse, Inputs, Record, flight_state, rollout
 from .scenario_config import SCENARIOS, Scenario, make_scenario  # noqa: F401  (re-exported)
+
+if TYPE_CHECKING:
+    import xarray as xr
 
 ARRIVAL_RADIUS = 0.05     # m, arrival_time_s
 ALTITUDE_TOLERANCE = 0.01  # m, altitude_settled_s
@@ -224,7 +228,30 @@ def _diagnostic_variables(rec: Record, controller) -> dict:
     return out
 
 
-def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record, controller=None) -> xr.Dataset:
+@dataclasses.dataclass(frozen=True)
+class Trajectory:
+    """trajectory.nc as plain arrays: what :func:`trajectory` gives before xarray is needed.
+
+    Like an xarray Dataset, ``trajectory[name]`` is a variable's or coordinate's values and
+    ``attrs`` the global attributes.  Writing it and drawing it import neither xarray nor dask
+    (0.6 s at the keyboard); :meth:`dataset` builds the same Dataset that reading the file gives."""
+
+    variables: dict  # name: (dims, values, {"units": ..., "long_name": ...})
+    coords: dict     # name: (values, attributes), each its own dimension
+    attrs: dict
+
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.variables[name][1] if name in self.variables else self.coords[name][0]
+
+    def dataset(self) -> xr.Dataset:
+        import xarray as xr
+
+        return xr.Dataset({name: (dims, data, meta) for name, (dims, data, meta) in self.variables.items()},
+                          coords={name: (name, data, meta) for name, (data, meta) in self.coords.items()},
+                          attrs=dict(self.attrs))
+
+
+def trajectory(setup: Setup, params: Params, scenario: Scenario, rec: Record, controller=None) -> Trajectory:
     """trajectory.nc: one sample per control tick, SI units, angles in degrees where the name says."""
     controller = paper_controller(setup) if controller is None else controller
     t = times(setup, scenario)
@@ -249,10 +276,16 @@ def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record, co
         "crash": (("time",), rec.crash.astype("i1"), "1", "0 flying, 1 tilted, 2 diverged"),
         **_diagnostic_variables(rec, controller),
     }
-    ds = xr.Dataset({name: (dims, data, {"units": u, "long_name": d}) for name, (dims, data, u, d) in v.items()},
-                    coords={"time": ("time", t, {"units": "s"}), "axis": list(xyz), "angle": list(ang), "wing": list(side)})
-    ds.attrs.update({"scenario": scenario.model_dump_json(), "parameters": params.model_dump_json(),
-                     "wingbeat_version": __version__, "samples_per_stroke": setup.samples,
-                     "controller": controller_name(controller), **step_sizes(setup)})
-    return ds
+    coords = {"time": (t, {"units": "s"}), "axis": (np.array(xyz), {}), "angle": (np.array(ang), {}),
+              "wing": (np.array(side), {})}
+    attrs = {"scenario": scenario.model_dump_json(), "parameters": params.model_dump_json(),
+             "wingbeat_version": __version__, "samples_per_stroke": setup.samples,
+             "controller": controller_name(controller), **step_sizes(setup)}
+    return Trajectory({name: (dims, np.asarray(data), {"units": u, "long_name": d})
+                       for name, (dims, data, u, d) in v.items()}, coords, attrs)
+
+
+def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record, controller=None) -> xr.Dataset:
+    """trajectory.nc as an xarray Dataset (see :func:`trajectory`)."""
+    return trajectory(setup, params, scenario, rec, controller).dataset()
 
