@@ -16,6 +16,7 @@ EXPECT = {  # a line each example must print: what it shows
     "tune_lift_gains.py": "altitude settled",
     "gym_hover.py": "rewards after one step",
     "train_ars.py": "beat the zero action: True",
+    "study_trajectories.py": "horizontal drift up to",
 }
 
 

@@ -126,3 +126,27 @@ def test_unwritable_folder_is_refused(tmp_path, capsys):
     code = main(["study", "noise", "--noise-pos", "0", "--noise-ang", "0", "--runs", "1",
                  "--out", str(blocker / "study")])
     assert code == 2 and "--out" in capsys.readouterr().err
+
+
+def test_kept_trajectories_are_stored_per_chunk_and_a_cut_off_chunk_is_flown_again(tmp_path):
+    config = make_config(**{**TINY, "runs": 3, "noise_pos_mm": (2.0,), "duration_s": 0.3})  # chunks of 2 and 1
+    run_study(tmp_path, config, progress=False, log=lambda m: None, keep_trajectories=True)
+    store = tmp_path / "trajectories.zarr"
+    kept = xr.open_zarr(store).load()
+    results = xr.load_dataset(tmp_path / "results.nc")
+    assert kept.position.dims == ("flight", "time", "axis") and kept.sizes["flight"] == 3
+    assert kept.written.values.tolist() == [1, 1, 1]
+    # each stored path ends where its summary says; the per-flight coordinates match results.nc
+    end_error = np.linalg.norm(kept.position.isel(time=-1).values - np.array([0.0, 0.0, 1.0]), axis=-1)
+    np.testing.assert_array_equal(end_error, results.final_error_m.values)
+    np.testing.assert_array_equal(kept.seed.values, results.seed.values)
+    # a study cut off after chunk 1's data but before its marks: only chunk 1 is flown again
+    xr.Dataset({"written": ("flight", np.zeros(1, "i1")),
+                "position": (("flight", "time", "axis"), np.full((1, kept.sizes["time"], 3), np.nan))}
+               ).to_zarr(store, region={"flight": slice(2, 3)}, mode="r+")
+    untouched = (tmp_path / "chunks" / "chunk-00000.nc").stat().st_mtime_ns
+    messages = []
+    run_study(tmp_path, config, progress=False, log=messages.append, keep_trajectories=True)
+    assert messages == ["resuming: 1 of 2 chunks already in " + str(tmp_path / "chunks")]
+    assert (tmp_path / "chunks" / "chunk-00000.nc").stat().st_mtime_ns == untouched
+    xr.testing.assert_identical(xr.open_zarr(store).load(), kept)

@@ -232,10 +232,12 @@ SchedulerOpt = Annotated[Optional[str], typer.Option("--scheduler", help="addres
 ForceOpt = Annotated[bool, typer.Option("--force", help="replace a different study in --out")]
 ChunkOpt = Annotated[int, typer.Option("--chunk-size", help="flights per batch and per file")]
 DurationOpt = Annotated[float, typer.Option("--duration", help="simulated time per flight [s]")]
+KeepOpt = Annotated[bool, typer.Option("--keep-trajectories", help="also keep every flight's trajectory in "
+                                                                   "OUT/trajectories.zarr (xarray.open_zarr)")]
 
 
 def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_file: Optional[Path],
-               **fields) -> None:
+               keep_trajectories: bool = False, **fields) -> None:
     from .study import make_config, run_study
 
     if workers is not None and workers < 1:
@@ -249,7 +251,7 @@ def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_
     config = make_config(STUDY_OPTIONS, **fields)
     try:
         summary = run_study(out, config, workers=workers, scheduler=scheduler, force=force,
-                            log=lambda m: typer.echo(m, err=True))
+                            log=lambda m: typer.echo(m, err=True), keep_trajectories=keep_trajectories)
     except KeyboardInterrupt:
         safe = len(list((out / "chunks").glob("chunk-*.nc")))
         again = shlex.join(["wingbeat", *(ctx.find_root().obj or {}).get("argv", sys.argv[1:])])
@@ -276,11 +278,12 @@ def study_noise(
     duration: DurationOpt = 6.0, preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
     controller: ControllerOpt = "mahjoubi2012",
     workers: WorkersOpt = None, scheduler: SchedulerOpt = None, force: ForceOpt = False, chunk_size: ChunkOpt = 32,
+    keep_trajectories: KeepOpt = False,
 ) -> None:
     """Success rate of seeded noisy flights over a grid of noise levels (Section 7.4 at scale)."""
     from .study import parse_levels
 
-    _run_study(ctx, out, workers, scheduler, force, config, kind="noise", scenario=scenario, runs=runs, seed=seed,
+    _run_study(ctx, out, workers, scheduler, force, config, keep_trajectories, kind="noise", scenario=scenario, runs=runs, seed=seed,
                duration_s=duration, noise_pos_mm=parse_levels(noise_pos, "--noise-pos"),
                noise_ang_deg=parse_levels(noise_ang, "--noise-ang"), preset=preset, sets=tuple(set_ or ()),
                chunk_size=chunk_size, controller=controller)
@@ -294,12 +297,12 @@ def study_perturbation(
     runs: RunsOpt, out: StudyOut, seed: SeedOpt = 0, duration: DurationOpt = 6.0,
     preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
     controller: ControllerOpt = "mahjoubi2012", workers: WorkersOpt = None, scheduler: SchedulerOpt = None,
-    force: ForceOpt = False, chunk_size: ChunkOpt = 32,
+    force: ForceOpt = False, chunk_size: ChunkOpt = 32, keep_trajectories: KeepOpt = False,
 ) -> None:
     """Recovery from 7 ms impulses of random size and direction at t = 1 s (Section 7.5 at scale)."""
     from .study import parse_span
 
-    _run_study(ctx, out, workers, scheduler, force, config, kind="perturbation", scenario="perturbation", runs=runs, seed=seed,
+    _run_study(ctx, out, workers, scheduler, force, config, keep_trajectories, kind="perturbation", scenario="perturbation", runs=runs, seed=seed,
                duration_s=duration, impulse_force_N=parse_span(impulse_force, "--impulse-force"),
                impulse_torque_Nm=parse_span(impulse_torque, "--impulse-torque"), preset=preset,
                sets=tuple(set_ or ()), chunk_size=chunk_size, controller=controller)

@@ -9,6 +9,11 @@ results are the same (bitwise) whether it ran in-process, on a local cluster or 
 Work runs in the current process by default; ``workers`` starts a Dask ``LocalCluster`` of that
 many processes, ``scheduler`` connects to an existing one.  Workers compute and return a chunk;
 this process writes it, so workers need wingbeat installed but no access to ``DIR``.
+
+``keep_trajectories`` also keeps every flight's trajectory (the variables of trajectory.nc, with a
+leading ``flight`` axis) in the Zarr store ``DIR/trajectories.zarr``, one Zarr chunk per study
+chunk, each written as its chunk finishes; ``written`` marks the flights stored, so a resumed study
+fills in only what is missing.  Read it with ``xarray.open_zarr``.
 """
 
 from __future__ import annotations
@@ -16,7 +21,7 @@ from __future__ import annotations
 import json
 import math
 import shutil
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import Literal
 
@@ -30,6 +35,7 @@ from .params import load_params
 from .results import write_json, write_netcdf
 
 SUCCESS_RADIUS = 0.05  # m: arrived (and stayed) within this of the target by the end
+TRAJECTORIES = "trajectories.zarr"
 
 
 class StudyConfig(BaseModel):
@@ -144,11 +150,12 @@ def _setup(preset: str, config_toml: str, sets: tuple[str, ...]):
 FAULT_ONCE = "WINGBEAT_TEST_KILL_WORKER_ONCE"  # a marker path: the first chunk to see it kills its process
 
 
-def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
-    """Fly one chunk (a fixed-size vmap batch; the last one padded) and return its per-flight results."""
+def run_chunk(config_json: str, chunk: int, keep_trajectories: bool = False) -> dict[str, np.ndarray]:
+    """Fly one chunk (a fixed-size vmap batch; the last one padded) and return its per-flight results,
+    and with ``keep_trajectories`` its flights' trajectories under ``"trajectories"``."""
     import os
 
-    from .scenarios import fly_batch, summarize
+    from .scenarios import fly_batch, summarize, trajectory
 
     marker = os.environ.get(FAULT_ONCE)
     if marker and not os.path.exists(marker):  # fault injection for the tests: a worker dies mid-chunk
@@ -173,6 +180,11 @@ def run_chunk(config_json: str, chunk: int) -> dict[str, np.ndarray]:
             out[k].append(np.nan if value is None else value)
     result = {k: np.asarray(v, dtype=bool if k == "crashed" else float) for k, v in out.items()}
     result["flight"] = index
+    if keep_trajectories:
+        flights = [trajectory(s, params, scenarios[j], rec.at(j), controller) for j in range(len(index))]
+        result["trajectories"] = {name: (("flight", *dims), np.stack([f.variables[name][1] for f in flights]), meta)
+                                  for name, (dims, _, meta) in flights[0].variables.items()}
+        result["trajectory_coords"] = flights[0].coords
     return result
 
 
@@ -183,10 +195,58 @@ def _chunk_path(folder: Path, chunk: int) -> Path:
 def _write_chunk(folder: Path, chunk: int, result: dict) -> None:
     import xarray as xr
 
-    ds = xr.Dataset({k: ("flight", v) for k, v in result.items() if k != "flight"},
+    ds = xr.Dataset({k: ("flight", result[k]) for k in ("final_error_m", "arrival_time_s", "max_abs_roll_deg",
+                                                        "max_abs_pitch_deg", "crashed")},
                     coords={"flight": result["flight"]})
     ds["crashed"] = ds.crashed.astype("i1")
     write_netcdf(ds, _chunk_path(folder, chunk))
+
+
+def _write_trajectories(folder: Path, config: StudyConfig, result: dict) -> None:
+    """One chunk's trajectories into DIR/trajectories.zarr (laid out for every flight on first use),
+    then its ``written`` marks: a chunk cut off before its marks is flown again on resume."""
+    import xarray as xr
+
+    store = folder / TRAJECTORIES
+    if not store.exists():
+        _create_store(store, config, result)
+    region = {"flight": slice(int(result["flight"][0]), int(result["flight"][-1]) + 1)}
+    xr.Dataset({name: (dims, data) for name, (dims, data, _) in result["trajectories"].items()}).to_zarr(
+        store, region=region, mode="r+")
+    xr.Dataset({"written": ("flight", np.ones(len(result["flight"]), "i1"))}).to_zarr(store, region=region, mode="r+")
+
+
+def _create_store(store: Path, config: StudyConfig, result: dict) -> None:
+    """The store's arrays for all the study's flights, unwritten (NaN, or 0 for integers): metadata only."""
+    import dask.array as da
+    import xarray as xr
+
+    def blank(data):
+        return da.full((config.flights, *data.shape[1:]), np.nan if data.dtype.kind == "f" else 0, dtype=data.dtype,
+                       chunks=(config.chunk_size, *data.shape[1:]))
+
+    table = flight_table(config)
+    variables = {name: (dims, blank(data), meta) for name, (dims, data, meta) in result["trajectories"].items()}
+    variables["written"] = ("flight", da.zeros(config.flights, dtype="i1", chunks=config.chunk_size),
+                            {"long_name": "1 once this flight's trajectory is stored"})
+    coords = {name: (name, data, meta) for name, (data, meta) in result["trajectory_coords"].items()}
+    coords.update(flight=np.arange(config.flights), noise_pos_mm=("flight", table["noise_pos_mm"], {"units": "mm"}),
+                  noise_ang_deg=("flight", table["noise_ang_deg"], {"units": "deg"}),
+                  seed=("flight", table["flight_seed"].astype("u4")))
+    xr.Dataset(variables, coords=coords, attrs={"study": config.model_dump_json(), "wingbeat_version": __version__}
+               ).to_zarr(store, mode="w", compute=False, zarr_format=2)  # format 2: stable for strings, read everywhere
+
+
+def _stored_trajectories(folder: Path, config: StudyConfig) -> np.ndarray:
+    """Per chunk: are all its flights' trajectories in the store?"""
+    import xarray as xr
+
+    store = folder / TRAJECTORIES
+    if not store.exists():
+        return np.zeros(config.chunks, bool)
+    written = np.resize(xr.open_zarr(store)["written"].values, config.chunks * config.chunk_size)  # pad: repeats
+    written[config.flights:] = 1
+    return written.reshape(config.chunks, config.chunk_size).all(axis=1)
 
 
 # --------------------------------------------------------------------------- running
@@ -235,6 +295,7 @@ def prepare(folder: Path, config: StudyConfig, force: bool = False) -> list[int]
                 raise InputError(f"--out: {str(folder)!r} holds a different study (its study.json: another "
                                  "configuration or controller); use another folder or --force to replace it")
             shutil.rmtree(folder / "chunks", ignore_errors=True)
+            shutil.rmtree(folder / TRAJECTORIES, ignore_errors=True)
             for name in ("results.nc", "summary.json", "success.png"):
                 (folder / name).unlink(missing_ok=True)
     record["parameters"] = params.model_dump(mode="json")
@@ -274,10 +335,14 @@ def run_pieces(work, config_json: str, todo: list[int], client, cluster, on_done
 
 
 def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler: str | None = None,
-              force: bool = False, progress: bool = True, log=print) -> dict:
-    """Compute the missing chunks, then write results.nc, summary.json and success.png."""
+              force: bool = False, progress: bool = True, log=print, keep_trajectories: bool = False) -> dict:
+    """Compute the missing chunks, then write results.nc, summary.json and success.png (and with
+    ``keep_trajectories``, every flight's trajectory: DIR/trajectories.zarr)."""
     folder = Path(folder)
     todo = prepare(folder, config, force)
+    if keep_trajectories:  # chunks done before without their trajectories are flown again, with them
+        stored = _stored_trajectories(folder, config)
+        todo = [c for c in range(config.chunks) if c in todo or not stored[c]]
     done = config.chunks - len(todo)
     if done:
         log(f"resuming: {done} of {config.chunks} chunks already in {folder / 'chunks'}")
@@ -289,11 +354,13 @@ def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler
     bar = tqdm(total=config.flights, initial=config.flights - sum(size(c) for c in todo), unit="flight",
                disable=not progress, desc="flights")
     def done(c, result):
+        if keep_trajectories:
+            _write_trajectories(folder, config, result)
         _write_chunk(folder, c, result)
         bar.update(size(c))
 
     try:
-        run_pieces(run_chunk, config_json, todo, client, cluster, done)
+        run_pieces(partial(run_chunk, keep_trajectories=keep_trajectories), config_json, todo, client, cluster, done)
     finally:  # also on Ctrl-C: the bar's line ends before anything else is printed
         bar.close()
     return finish(folder, config)
