@@ -9,8 +9,8 @@ noise batched with vmap, on one device and split over two CPU devices; the basel
 vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side
 (the coupled one, ``vehicle.derivative``).
 
-Whole processes: `wingbeat --help`, `params`, `forces --json`, `fly target-seek` (and with
-``--reproduce`` `wingbeat reproduce`) as a person at the keyboard runs them, with the cache folder
+Whole processes: `wingbeat --help`, `params`, `forces --json`, `fly target-seek` and `wingbeat
+reproduce` (unless ``--no-reproduce``) as a person at the keyboard runs them, with the cache folder
 cold and warm, against `python -c "import jax"`.  ``--processes`` runs only these.
 """
 
@@ -193,7 +193,7 @@ def bench_flight():
     print(f"  RK4 steps (multirate)         wing pitch {steps['step_s'] * 1e6:.0f} us ({steps['steps_per_cycle']} per stroke), "
           f"body {steps['body_step_s'] * 1e6:.0f} us ({steps['body_steps_per_cycle']} per stroke)")
     print(f"  first call (compile + run)    {first:8.3f} s")
-    print(f"  one flight, compiled          {single * 1e3:8.1f} ms   -> {6 / single:,.0f} x real time")
+    print(f"  one flight, compiled          {single * 1e3:8.1f} ms   -> {6 / single:,.0f} x real time (goal >= 200 x)")
     print(f"  scipy solve_ivp baseline      {baseline:8.2f} s per simulated s, open loop ({nfev} rhs calls in 0.2 s)"
           f"   -> wingbeat {baseline * 6 / single:,.0f} x faster")
     print(f"  integrator alone, 6 s hover   {multirate * 1e3:8.1f} ms   against classical RK4 of the coupled vehicle at "
@@ -259,21 +259,28 @@ def bench_processes(tmp, reproduce: bool = False):
     print(f"  baseline python -c 'import jax'            {jax_import:6.2f} s")
     for label, argv, target in (("wingbeat --help", ["--help"], 0.4), ("wingbeat params", ["params"], 0.4)):
         t = _seconds(wingbeat + argv, env, repeats=3)
-        print(f"  {label:<42} {t:6.2f} s   target < {target} s, goal < import jax: {'met' if t < jax_import else 'not met'}")
+        print(f"  {label:<42} {t:6.2f} s   target < {target} s: {_met(t < target)}; goal < import jax: "
+              f"{_met(t < jax_import)}")
     commands = [("forces --k-rot 1.4e-3 --psi0 -15 --json", ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json"],
                  None, 1.5),
                 ("fly target-seek --out DIR (6 s flight)", ["fly", "target-seek", "--out", os.path.join(tmp, "fly")],
                  8.0, 3.0)]
     if reproduce:
-        commands.append(("reproduce --out DIR", ["reproduce", "--out", os.path.join(tmp, "results")], None, 60.0))
+        commands.append(("reproduce --out DIR (3 min allowed)", ["reproduce", "--out", os.path.join(tmp, "results")],
+                         None, 180.0))
     for label, argv, cold_target, warm_target in commands:
         shutil.rmtree(cache, ignore_errors=True)
         cold = _seconds(wingbeat + argv, env)
         warm = _seconds(wingbeat + argv, env, repeats=1 if reproduce and argv[0] == "reproduce" else 2)
-        goal = f"target warm < {warm_target} s" + (f", cold < {cold_target} s" if cold_target else "")
+        goal = f"target warm < {warm_target} s: {_met(warm < warm_target)}" + (
+            f"; cold < {cold_target} s: {_met(cold < cold_target)}" if cold_target else "")
         print(f"  {label:<42} {cold:6.2f} s cold   {warm:6.2f} s warm   ({goal})")
         if argv[0] == "fly":
             print(f"  {'':<42} {6 / warm:6.1f} x real time end to end, warm (target >= 2)")
+
+
+def _met(ok: bool) -> str:
+    return "met" if ok else "NOT met"
 
 
 def bench_gradient(seconds=2.0):
@@ -358,12 +365,13 @@ if __name__ == "__main__":
 
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--processes", action="store_true", help="only the whole-process timings")
-    parser.add_argument("--reproduce", action="store_true", help="also time `wingbeat reproduce`, cold and warm (minutes)")
+    parser.add_argument("--no-reproduce", action="store_true", help="skip timing `wingbeat reproduce` cold and warm "
+                                                                    "(minutes)")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
     with tempfile.TemporaryDirectory() as tmp:
-        bench_processes(tmp, reproduce=args.reproduce)
+        bench_processes(tmp, reproduce=not args.no_reproduce)
         if not args.processes:
             os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
             bench_force_map()
