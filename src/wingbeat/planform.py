@@ -70,8 +70,10 @@ class Planform:
             nodes = mid[:, None] + half[:, None] * x
             chord = np.interp(nodes, r, c)
             return float(np.sum(half[:, None] * w * chord**chord_power * nodes**radius_power))
-        # Adaptive quadrature; its result is cached, so that a process need not import scipy.integrate (0.3 s)
-        name = None if self.key is None else cache.key("planform-moment", self.key, chord_power, radius_power)
+        # Adaptive quadrature; its result is cached (keyed by the source too, as it depends on this code), so
+        # that a process need not import scipy.integrate (0.3 s)
+        name = None if self.key is None else cache.key("planform-moment", self.key, chord_power, radius_power,
+                                                       cache.source_digest())
         stored = None if name is None else cache.load("planform", name)
         if isinstance(stored, float):
             return stored

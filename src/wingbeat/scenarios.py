@@ -283,9 +283,3 @@ def trajectory(setup: Setup, params: Params, scenario: Scenario, rec: Record, co
              "controller": controller_name(controller), **step_sizes(setup)}
     return Trajectory({name: (dims, np.asarray(data), {"units": u, "long_name": d})
                        for name, (dims, data, u, d) in v.items()}, coords, attrs)
-
-
-def to_dataset(setup: Setup, params: Params, scenario: Scenario, rec: Record, controller=None) -> xr.Dataset:
-    """trajectory.nc as an xarray Dataset (see :func:`trajectory`)."""
-    return trajectory(setup, params, scenario, rec, controller).dataset()
-
