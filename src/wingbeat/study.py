@@ -217,7 +217,8 @@ def _write_trajectories(folder: Path, config: StudyConfig, result: dict) -> None
 
 
 def _create_store(store: Path, config: StudyConfig, result: dict) -> None:
-    """The store's arrays for all the study's flights, unwritten (NaN, or 0 for integers): metadata only."""
+    """The store's arrays for all the study's flights, unwritten (NaN, or 0 for integers): metadata only,
+    written beside the store and renamed into place, so that an interruption leaves none or all of it."""
     import dask.array as da
     import xarray as xr
 
@@ -233,8 +234,10 @@ def _create_store(store: Path, config: StudyConfig, result: dict) -> None:
     coords.update(flight=np.arange(config.flights), noise_pos_mm=("flight", table["noise_pos_mm"], {"units": "mm"}),
                   noise_ang_deg=("flight", table["noise_ang_deg"], {"units": "deg"}),
                   seed=("flight", table["flight_seed"].astype("u4")))
+    partial_store = store.with_name(f".{store.name}.partial")
     xr.Dataset(variables, coords=coords, attrs={"study": config.model_dump_json(), "wingbeat_version": __version__}
-               ).to_zarr(store, mode="w", compute=False, zarr_format=2)  # format 2: stable for strings, read everywhere
+               ).to_zarr(partial_store, mode="w", compute=False, zarr_format=2)  # format 2: stable for strings, read everywhere
+    partial_store.rename(store)
 
 
 def _stored_trajectories(folder: Path, config: StudyConfig) -> np.ndarray:
@@ -360,7 +363,8 @@ def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler
         bar.update(size(c))
 
     try:
-        run_pieces(partial(run_chunk, keep_trajectories=keep_trajectories), config_json, todo, client, cluster, done)
+        work = partial(run_chunk, keep_trajectories=True) if keep_trajectories else run_chunk
+        run_pieces(work, config_json, todo, client, cluster, done)
     finally:  # also on Ctrl-C: the bar's line ends before anything else is printed
         bar.close()
     return finish(folder, config)
