@@ -129,7 +129,7 @@ def test_unwritable_folder_is_refused(tmp_path, capsys):
 
 
 def test_kept_trajectories_are_stored_per_chunk_and_a_cut_off_chunk_is_flown_again(tmp_path):
-    config = make_config(**{**TINY, "runs": 3, "noise_pos_mm": (2.0,), "duration_s": 0.3})  # chunks of 2 and 1
+    config = make_config(**{**TINY, "runs": 3, "noise_pos_mm": (2.0,)})  # chunks of 2 and 1
     run_study(tmp_path, config, progress=False, log=lambda m: None, keep_trajectories=True)
     store = tmp_path / "trajectories.zarr"
     kept = xr.open_zarr(store).load()
