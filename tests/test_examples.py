@@ -17,6 +17,7 @@ EXPECT = {  # a line each example must print: what it shows
     "gym_hover.py": "rewards after one step",
     "train_ars.py": "beat the zero action: True",
     "study_trajectories.py": "horizontal drift up to",
+    "gusty_hover.py": "flapping counter-force dF_x/du = -0.0",
 }
 
 
