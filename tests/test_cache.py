@@ -74,6 +74,6 @@ def test_an_exported_flight_flies_bitwise_like_the_traced_one(params, monkeypatc
         if isinstance(a, np.ndarray):
             assert np.array_equal(a, b)
     assert len(list((tmp_path / "exported").glob("*.pickle"))) == 1
-    monkeypatch.setattr(cache, "source_digest", lambda: "edited")
+    monkeypatch.setattr(cache, "source_fingerprint", lambda: "edited")
     scenarios.fly(s, sc)
     assert len(list((tmp_path / "exported").glob("*.pickle"))) == 2

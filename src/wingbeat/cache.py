@@ -34,9 +34,18 @@ def folder() -> Path | None:
     return Path(platformdirs.user_cache_dir("wingbeat"))
 
 
+@functools.lru_cache(maxsize=1)
+def source_fingerprint() -> str:
+    """A hash of the package's own source files: an edited integrator never reuses a stale entry."""
+    digest = hashlib.sha256()
+    for path in sorted(Path(__file__).parent.glob("*.py")):
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
+
+
 def key(*parts) -> str:
-    """A hash of ``parts`` (JSON-serialisable) and of the package version."""
-    text = json.dumps([__version__, *parts], sort_keys=True, separators=(",", ":"))
+    """A hash of ``parts`` (JSON-serialisable), the package version and its source files."""
+    text = json.dumps([__version__, source_fingerprint(), *parts], sort_keys=True, separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 
@@ -85,16 +94,6 @@ def use_compilation_cache() -> None:
     _compile_cache_on = True
 
 
-@functools.cache
-def source_digest() -> str:
-    """A hash of every source file of the package: a traced computation is reused only by the code that traced it."""
-    root = Path(__file__).parent
-    digest = hashlib.sha256()
-    for path in sorted(root.rglob("*.py")):
-        digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
-    return digest.hexdigest()[:32]
-
-
 _exported: dict = {}  # entry name -> (jax.export.Exported, output tree), loaded in this process
 
 
@@ -117,7 +116,7 @@ def exported_call(name: str, fn, jitted, args: tuple):
         return jitted(*args)
     leaves, tree = jax.tree_util.tree_flatten(args)
     types = [(type(x).__name__, np.shape(x), np.result_type(x).name) for x in leaves]
-    entry = key("exported", name, str(tree), types, source_digest(), jax.__version__, jax.default_backend())
+    entry = key("exported", name, str(tree), types, jax.__version__, jax.default_backend())  # the source too
     if entry not in _exported:
         path = root / "exported" / f"{entry}.pickle"
         try:
