@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from . import __version__, wind_report
+from . import __version__, authority_report, wind_report
 from .calibrate import CONDITIONS, calibrate_section4
 from .forcemap import force_map, point_forces, stroke_history
 from .params import load_params, with_overrides
@@ -293,14 +293,11 @@ def run(out: Path, log=print) -> Path:
     noise, at_paper = noise_section(out, log)
     flights = flight_section(out, at_paper, log)
     sensitivity = sensitivity_section(out, log)
+    authority = authority_report.section(out, log)
     moving_air = wind_report.section(out, log)
-    from .authority_report import section as authority_section
-
-    authority = authority_section(out, log)
     text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile, loo=loo,
-                         flights=flights, noise=noise, sensitivity=sensitivity, moving_air=moving_air,
-                         seconds=time.perf_counter() - t0)
-    text += AUTHORITY_REPORT.format(authority=authority)
+                         flights=flights, noise=noise, sensitivity=sensitivity, authority=authority,
+                         moving_air=moving_air, seconds=time.perf_counter() - t0)
     write_text(text, out / "report.md")
     log(f"wrote {out / 'report.md'}")
     return out / "report.md"
@@ -357,6 +354,13 @@ Chart: `sensitivity/tornado.png`.  The 7.4 rates here use few seeds (wide interv
 100 seeds per variant: `wingbeat sensitivity --out results/sensitivity-full --workers 2`.  Which conclusions
 are robust: docs/reproduction.md, section 9.
 
+## Beyond the paper: what tunable impedance can do (issue 12)
+
+{authority}
+
+Files: `authority/authority.json` (Jacobian, SVD), `authority/attainable.png` (the attainable wrench),
+`authority/summary.json` (every number of this section).  Method and caveats: docs/reproduction.md, section 10.
+
 ## Moving air: passive damping, a physically consistent vehicle, gusts
 
 {moving_air}
@@ -369,16 +373,9 @@ are robust: docs/reproduction.md, section 9.
 - `flight/<experiment>/` (`target-seek-noise`: one noisy flight, seed 0, for its figure): `trajectory.nc`, `figure.png` (the eight panels of Figs 13-17) and `summary.json`.
 - `noise-study/`: `results.nc` (one record per flight), `summary.json`, `success.png`, and the chunks.
 - `sensitivity/`: `results.nc` (one record per variant), `table.md`, `tornado.png`, and the chunks.
+- `authority/`: the control-authority Jacobian, the attainable wrench and the controllers' acceptance numbers.
+- `wind-study/`: the gust studies of the moving-air section, one folder per experiment, aerodynamics and controller.
 
 Generated in {seconds:.0f} s.
 """
 
-
-AUTHORITY_REPORT = """
-## Beyond the paper: what tunable impedance can do (issue 12)
-
-{authority}
-
-Files: `authority/authority.json` (Jacobian, SVD), `authority/attainable.png` (the attainable wrench),
-`authority/summary.json` (every number of this section).  Method and caveats: docs/reproduction.md, section 10.
-"""

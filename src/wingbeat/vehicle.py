@@ -260,10 +260,10 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     ``lax.scan`` instead, a graph ``substeps`` times smaller, which reverse mode compiles far faster.
 
     ``wind(t, position)`` is a world-frame wind field or None; the body's drag sees it at each of its
-    stages' times, at the step's start position.  Body-relative wings (``model.span`` set) need the body's motion through the air during
-    the wing substeps, before the body step is taken: it is extrapolated linearly from the step's
-    start, with the body's acceleration there (the wings' wrench at t gives it), so that the
-    coupling error is second order in h, like the rest of the step.
+    stages' times, at the step's start position.  Body-relative wings (``model.span`` set) need the
+    body's motion through the air during the wing substeps, before the body step is taken: it is
+    extrapolated linearly from the step's start, with the body's acceleration there (the wings'
+    wrench at t gives it), so that the coupling error is second order in h, like the rest of the step.
     """
     hw = h / substeps
     sides = (s.left, s.right)
@@ -277,10 +277,6 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         return _body_derivative(model, b, wrench, ext_force, ext_torque, wb)
 
     wind_b = None if winds is None else world_to_body(b[2], winds[0])
-    air_at = None
-    if model.span is not None:
-        air0 = air_motion(b, wind_b)
-        still_air = lambda sigma: air0  # noqa: E731  (for the wrench at t itself)
 
     def actuators(sigma):
         """The lagged joints and bias sigma after the step's start."""
@@ -292,13 +288,10 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
                          tuple(toward(w.psi_0, cmd.psi_0[i], model.psi0_rate) for i, w in enumerate(sides)),
                          beta, model.beta_rate * (cmd.beta - beta))
 
-    def f(j, y, act, air_of=None):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
-        air_of = air_of or air_at
-        return pitch_and_wrench(model, t + j * 0.5 * hw, y, act, None if air_of is None else air_of(j * 0.5 * hw))
-
-    k1_body = None
+    air_at, k1_body = None, None  # air_at(sigma): the body's motion through the air sigma after t
     if model.span is not None:
-        k1_body = body(0, b, f(0, _pitch(s), actuators(0.0), still_air)[1])
+        air0 = air_motion(b, wind_b)
+        k1_body = body(0, b, pitch_and_wrench(model, t, _pitch(s), actuators(0.0), air0)[1])
         accel = k1_body[1]
         if wind_b is not None:
             # d/dt (v - R^T w) = v' - R^T w' + omega x (R^T w): the wind's own change, and the body turning in it
@@ -310,6 +303,9 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         def air_at(sigma):
             return AirMotion(tuple(v + sigma * a for v, a in zip(air0.velocity, accel)),
                              tuple(r + sigma * d for r, d in zip(air0.rates, k1_body[3])))
+
+    def f(j, y, act):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
+        return pitch_and_wrench(model, t + j * 0.5 * hw, y, act, None if air_at is None else air_at(j * 0.5 * hw))
 
     def wing_step(i, pitch, acts):
         """RK4 substep i from ``pitch``, with the actuator states at its start, middle and end."""
