@@ -65,15 +65,17 @@ def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | N
 
 
 @functools.lru_cache(maxsize=8)
-def _setup(params_json: str):
+def _setup(params_json: str, scheme: str):
     from .flight import setup
 
-    return setup(Params.model_validate_json(params_json))
+    return setup(Params.model_validate_json(params_json), scheme=scheme)
 
 
-def flight_setup(params: Params):
-    """The trimmed flight setup of these parameters, computed once per process."""
-    return _setup(params.model_dump_json())
+def flight_setup(params: Params, scheme: str = "tunable-impedance"):
+    """The trimmed flight setup of these parameters, computed once per process.
+
+    ``scheme="split-cycle"``: the split-cycle vehicle (passive joints, a stroke actuator per wing)."""
+    return _setup(params.model_dump_json(), scheme)
 
 
 def get_controller(name_or_object, params: Params):
@@ -89,6 +91,11 @@ def get_controller(name_or_object, params: Params):
         raise InputError(f"controller: {type(name_or_object).__name__} has no init(trim, start) and "
                          "step(state, measurement, reference)")
     return name_or_object
+
+
+def scheme_of(controller) -> str:
+    """The vehicle a controller flies: "tunable-impedance", or the "split-cycle" one it declares (``scheme``)."""
+    return getattr(controller, "scheme", "tunable-impedance")
 
 
 @dataclasses.dataclass
@@ -154,7 +161,7 @@ def fly(params: Params, scenario_or_name="target-seek", controller="mahjoubi2012
         scenario_fields["seed"] = seed
     sc = scenario(scenario_or_name, **scenario_fields)
     ctrl = get_controller(controller, params)
-    s = flight_setup(params)
+    s = flight_setup(params, scheme_of(ctrl))
     rec, wall = fly_scenario(s, sc, ctrl)
     summary = {**summarize(s, sc, rec, wall), "controller": _name(ctrl)}
     return Flight(trajectory(s, params, sc, rec, ctrl), summary, rec, params, sc, ctrl)

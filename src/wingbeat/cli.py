@@ -79,17 +79,28 @@ def forces(
 
 @app.command()
 def forcemap(
-    k_rot: Annotated[str, typer.Option("--k-rot", help="START:STOP:N stiffness values [N m/rad]")],
-    psi0: Annotated[str, typer.Option("--psi0", help="START:STOP:N set points [deg]")],
     out: Annotated[Path, typer.Option("--out", help="netCDF file to write")],
+    k_rot: Annotated[Optional[str], typer.Option("--k-rot", help="START:STOP:N stiffness values [N m/rad]; with "
+                                                 "--split-cycle one value, the fixed joint (default split_cycle.k_rot)")] = None,
+    psi0: Annotated[Optional[str], typer.Option("--psi0", help="START:STOP:N set points [deg]; with --split-cycle "
+                                                "one value (default 0)")] = None,
+    split_cycle: Annotated[Optional[str], typer.Option(
+        "--split-cycle", help="START:STOP:N split cycles [1], the downstroke's fraction of the period, in (0.2, 0.8)")] = None,
+    amplitude_deg: Annotated[Optional[str], typer.Option(
+        "--amplitude-deg", help="START:STOP:N stroke amplitudes [deg] in (0, 90), with --split-cycle")] = None,
     log_k: Annotated[bool, typer.Option("--log-k", help="space k_rot geometrically")] = False,
     preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
 ) -> None:
-    """Cycle-averaged lift and thrust over a (k_rot, psi_0) grid, written as netCDF (Figs 9-10)."""
+    """Cycle-averaged lift and thrust over a (k_rot, psi_0) grid (Figs 9-10), or over (split cycle,
+    amplitude) at a fixed joint with --split-cycle and --amplitude-deg, written as netCDF."""
+    if split_cycle is not None or amplitude_deg is not None:
+        return _stroke_map(out, k_rot, psi0, split_cycle, amplitude_deg, preset, config, set_)
     import numpy as np
 
     from .params import check_set_point, check_stiffness
 
+    if k_rot is None or psi0 is None:
+        raise InputError("--k-rot and --psi0: both needed (START:STOP:N), or --split-cycle and --amplitude-deg")
     ks, psis = parse_range(k_rot, "--k-rot"), parse_range(psi0, "--psi0")
     if log_k:
         if ks[0] <= 0:
@@ -109,6 +120,46 @@ def forcemap(
     write_netcdf(ds, out)
     typer.echo(f"wrote {out} ({ds.sizes['k_rot']} x {ds.sizes['psi0']} points, "
                f"{ds.attrs['steps_per_cycle']} RK4 steps per cycle)")
+    _warn_unsettled(ds)
+
+
+def _stroke_map(out: Path, k_rot, psi0, split_cycle, amplitude_deg, preset, config, set_) -> None:
+    """``forcemap --split-cycle ... --amplitude-deg ...``: one wing over its stroke shape, the joint fixed."""
+    from .params import check_amplitude, check_split
+
+    if split_cycle is None or amplitude_deg is None:
+        raise InputError("--split-cycle and --amplitude-deg: both needed (START:STOP:N)")
+    splits, amplitudes = parse_range(split_cycle, "--split-cycle"), parse_range(amplitude_deg, "--amplitude-deg")
+    for value in splits:
+        check_split(float(value))
+    for value in amplitudes:
+        check_amplitude(float(value))
+    k = _single_number(k_rot, "--k-rot")
+    psi0_deg = _single_number(psi0, "--psi0")
+    p = _params(preset, config, set_)
+    _writable(out)
+    from .forcemap import stroke_map
+    from .results import write_netcdf
+
+    ds = stroke_map(p, splits, amplitudes, p.split_cycle.k_rot if k is None else k, 0.0 if psi0_deg is None else psi0_deg)
+    write_netcdf(ds, out)
+    typer.echo(f"wrote {out} ({ds.sizes['split']} x {ds.sizes['amplitude']} points at k_rot = {ds.attrs['k_rot']} N m/rad, "
+               f"psi_0 = {ds.attrs['psi0_deg']} deg, {ds.attrs['steps_per_cycle']} RK4 steps per cycle)")
+    _warn_unsettled(ds)
+
+
+def _single_number(text: str | None, name: str) -> float | None:
+    if text is None:
+        return None
+    try:
+        return float(text)
+    except ValueError:
+        raise InputError(f"{name}: expected one number with --split-cycle, got {text!r}") from None
+
+
+def _warn_unsettled(ds) -> None:
+    import numpy as np
+
     diverged = int((~np.isfinite(ds.mean_lift_per_weight)).sum())
     aperiodic = int((ds.periodicity_residual > ds.attrs["periodic_tol_rad"]).sum())
     if diverged or aperiodic:

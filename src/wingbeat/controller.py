@@ -256,7 +256,13 @@ def _full_authority(params: Params):
     return full_authority(params)
 
 
-BUILT_IN = {"mahjoubi2012": mahjoubi2012, "full-authority": _full_authority}
+def _split_cycle(params: Params):
+    from .split_cycle import split_cycle
+
+    return split_cycle(params)
+
+
+BUILT_IN = {"mahjoubi2012": mahjoubi2012, "full-authority": _full_authority, "split-cycle": _split_cycle}
 
 
 def make_controller(name: str, params: Params):

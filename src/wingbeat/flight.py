@@ -40,6 +40,8 @@ class Setup(NamedTuple):
     window: int           # control samples the measurements are averaged over
     trim: "Trim | None"
     crash_cos_tilt: float
+    scheme: str = "tunable-impedance"  # or "split-cycle": passive joints, a stroke actuator per wing
+    stroke_limits: tuple = (0.0, math.pi / 2, 0.2, 0.8)  # amplitude [rad] and split ranges (split-cycle)
 
 
 class Trim(NamedTuple):
@@ -50,6 +52,8 @@ class Trim(NamedTuple):
     psi_0: float       # both set points [rad]: cancels the mean surge force of a biased stroke
     state: VehicleState
     residual: float    # largest mean heave or surge acceleration [m/s^2] or pitch rate [rad/s] left
+    amplitude: float | None = None  # split-cycle: both wings' stroke amplitude [rad] and split
+    split: float | None = None
 
 
 class Samples(NamedTuple):
@@ -107,18 +111,20 @@ def _bracketed_newton(f, lo, hi, xtol, iters: int = 100):
 
 
 def _periodic_hover(vm: VehicleModel, h, period, command: Command, wing_state, n: int, substeps: int,
-                    passes: int = 5):
+                    passes: int = 5, shape=None):
     """Periodic hovering at the origin under ``command``, ``n`` body steps ``h`` per stroke.
 
     The wing beat shakes the body at 25 Hz, so a body at rest at a stroke reversal would drift.
     Each pass runs one open-loop cycle and starts the next from where it ended, shifted so that the
     cycle means of position, world velocity and attitude are zero (the rates, being damped, settle
     by themselves).  Returns the state and what still drifts over the last cycle: the mean world
-    acceleration and the mean rates of (roll, pitch, yaw).
+    acceleration and the mean rates of (roll, pitch, yaw).  ``shape`` = (amplitudes, splits) gives the
+    wings their own fixed split-cycle strokes (a command with a stroke shape brings its own).
     """
     body = BodyState(jnp.zeros(3), jnp.zeros(3), jnp.array([1.0, 0.0, 0.0, 0.0]), jnp.zeros(3))
+    shape = (command.amplitude, command.split) if command.amplitude is not None else (shape or (None, None))
     state = VehicleState(body, wing_state[0] * jnp.ones(2), wing_state[1] * jnp.ones(2), command.k_rot,
-                         command.psi_0, command.beta)
+                         command.psi_0, command.beta, *shape)
 
     def one_pass(state, _):
         end, smp = _open_loop(vm, state, command, h, n, substeps)
@@ -139,13 +145,18 @@ TRIM_SCALE = jnp.array([1e-3, 1.0, 1.0])  # (k_rot, beta, psi_0) in units of sim
 TRIM_FD_STEP = 1e-7  # finite-difference step of the hover trim's Jacobian, in those units
 
 
-def _trim_command(x) -> Command:
-    k, beta, psi0 = x * TRIM_SCALE
-    return Command(k * jnp.ones(2), psi0 * jnp.ones(2), beta)
+def _trim_command(x, split_cycle_k=None) -> Command:
+    """x = (k_rot / 1e-3, beta, psi_0); for the split-cycle vehicle (joints at ``split_cycle_k``, set point 0)
+    x = (amplitude, beta, split)."""
+    if split_cycle_k is None:
+        k, beta, psi0 = x * TRIM_SCALE
+        return Command(k * jnp.ones(2), psi0 * jnp.ones(2), beta)
+    amplitude, beta, split = x
+    return Command(split_cycle_k * jnp.ones(2), jnp.zeros(2), beta, amplitude * jnp.ones(2), split * jnp.ones(2))
 
 
-def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period, *, wing_steps: int,
-                max_cycles: int, n: int, substeps: int) -> dict:
+def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period, shape=None, split_cycle=None, *,
+                wing_steps: int, max_cycles: int, n: int, substeps: int) -> dict:
     """The hover trim as one compiled solve: what :func:`hover_trim` checks and returns.
 
     First the wings alone: the stiffness whose mean lift carries the weight, then the stroke bias
@@ -153,17 +164,24 @@ def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period
     vehicle's mean heave, surge and pitch drift, whose 25 Hz shaking rectifies part of the large
     in-stroke forces into the means (a finite-difference Jacobian: each step's error is about
     1e-7 of the last one's).
+
+    ``split_cycle`` = (k_rot, amplitude_min, amplitude_max) trims the split-cycle vehicle instead: its
+    joints fixed, the amplitude carries the weight and the common split zeroes the surge.
     """
-    wm = vm.wing
+    def model(amplitude):
+        return vm.wing if amplitude is None else vm.wing._replace(phi_0=amplitude, split=0.5)
 
-    def periodic(k):
-        return periodic_state(wm, k, 0.0, steps=wing_steps, max_cycles=max_cycles, tol=tol)
+    def periodic(x):  # x: the stiffness, or the split-cycle amplitude
+        k, amplitude = (x, None) if split_cycle is None else (split_cycle[0], x)
+        return periodic_state(model(amplitude), k, 0.0, steps=wing_steps, max_cycles=max_cycles, tol=tol)
 
-    def excess_lift(k):
-        return 2 * periodic(k).mean_lift - weight
+    def excess_lift(x):
+        return 2 * periodic(x).mean_lift - weight
 
-    k_wing = _bracketed_newton(excess_lift, k_min, k_max, xtol=1e-12 + 1e-12 * k_max)
-    wing_state = periodic(k_wing).state
+    lo, hi = (k_min, k_max) if split_cycle is None else split_cycle[1:]
+    x_wing = _bracketed_newton(excess_lift, lo, hi, xtol=1e-12 + 1e-12 * hi)
+    wing_state = periodic(x_wing).state
+    k_wing, wm = (x_wing, vm.wing) if split_cycle is None else (split_cycle[0], model(x_wing))
     _, phi, psi, _, f = cycle_history(wm, k_wing, 0.0, wing_state, steps=wing_steps)
 
     def pitch_moment(beta):
@@ -171,8 +189,10 @@ def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period
 
     beta_wing = _bracketed_newton(pitch_moment, -beta_max, beta_max, xtol=1e-12)
 
+    sc_k = None if split_cycle is None else split_cycle[0]
+
     def hover(x):
-        state, drift = _periodic_hover(vm, h, period, _trim_command(x), wing_state, n, substeps)
+        state, drift = _periodic_hover(vm, h, period, _trim_command(x, sc_k), wing_state, n, substeps, shape=shape)
         return state, drift[jnp.array([2, 0, 4])]
 
     def converged(x, dx):
@@ -193,11 +213,12 @@ def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period
         dx = -jnp.linalg.solve(((r[1:] - r[0]) / TRIM_FD_STEP).T, r[0])
         return x, dx, jax.tree_util.tree_map(lambda a: a[0], states), r[0], i + 1
 
-    x0 = jnp.stack([k_wing, beta_wing, jnp.zeros(())]) / TRIM_SCALE
+    x0 = (jnp.stack([k_wing, beta_wing, jnp.zeros(())]) / TRIM_SCALE if split_cycle is None
+          else jnp.stack([x_wing, beta_wing, jnp.asarray(0.5)]))
     blank = jax.tree_util.tree_map(lambda a: jnp.zeros(a.shape, a.dtype), jax.eval_shape(hover, x0))
     x, dx, state, r, iterations = lax.while_loop(cond, newton, (x0, jnp.zeros(3), *blank, 0))
-    return {"x": x * TRIM_SCALE, "converged": converged(x, dx), "iterations": iterations, "state": state,
-            "residual": jnp.abs(r).max(), "lift_range": jnp.stack([excess_lift(k_max), excess_lift(k_min)]) + weight,
+    return {"x": x * TRIM_SCALE if split_cycle is None else x, "converged": converged(x, dx), "iterations": iterations, "state": state,
+            "residual": jnp.abs(r).max(), "lift_range": jnp.sort(jnp.stack([excess_lift(lo), excess_lift(hi)])) + weight,
             "moment_range": jnp.stack([pitch_moment(-beta_max), pitch_moment(beta_max)])}
 
 
@@ -207,25 +228,38 @@ _solve_trim_jit = jax.jit(_solve_trim, static_argnames=("wing_steps", "max_cycle
 def solve_trim(s: Setup, params: Params) -> Trim:
     """Stiffness, stroke bias and common set point with zero mean heave, surge and pitch acceleration
     (computed: :func:`hover_trim` reads it from the cache when it can)."""
-    c, num = params.controller, params.numerics
+    c, num, sc = params.controller, params.numerics, params.split_cycle
     beta_max = math.radians(c.beta_max_deg)
+    split_cycle = s.scheme == "split-cycle"
+    shape = None  # the tunable-impedance vehicle's wings on the configured split-cycle strokes
+    if not split_cycle and not params.stroke.sinusoidal:
+        shape = tuple(np.array(v) for v in zip(*params.stroke.wing_shapes()))
     out = jax.device_get(_solve_trim_jit(
         s.vehicle, params.weight, c.k_min, c.k_max, beta_max, num.periodic_tol, s.controller.dt / s.steps_per_tick,
-        s.samples * s.controller.dt, wing_steps=s.samples * s.steps_per_tick * s.substeps,
-        max_cycles=num.max_cycles, n=s.samples * s.steps_per_tick, substeps=s.substeps))
+        s.samples * s.controller.dt, shape, (sc.k_rot, *s.stroke_limits[:2]) if split_cycle else None,
+        wing_steps=s.samples * s.steps_per_tick * s.substeps, max_cycles=num.max_cycles,
+        n=s.samples * s.steps_per_tick, substeps=s.substeps))
     lift_min, lift_max = out["lift_range"] / params.weight
     if not (lift_min <= 1 <= lift_max):
-        raise InputError(f"controller: cannot hover: two wings lift {lift_min:.3f} to {lift_max:.3f} body weights "
-                         f"over k_rot in [controller.k_min, controller.k_max] = [{c.k_min}, {c.k_max}]")
+        over = (f"amplitudes in [split_cycle.amplitude_min_deg, amplitude_max_deg] = [{sc.amplitude_min_deg}, "
+                f"{sc.amplitude_max_deg}] deg" if split_cycle else
+                f"k_rot in [controller.k_min, controller.k_max] = [{c.k_min}, {c.k_max}]")
+        raise InputError(f"controller: cannot hover: two wings lift {lift_min:.3f} to {lift_max:.3f} body weights over {over}")
     if out["moment_range"].prod() > 0:
         raise InputError(f"controller.beta_max_deg: no stroke bias within +-{c.beta_max_deg} deg trims the pitch moment")
-    k, beta, psi0 = (float(v) for v in out["x"])
-    if not (out["converged"] and c.k_min <= k <= c.k_max and abs(beta) <= beta_max
-            and abs(psi0) <= math.radians(c.psi0_max_deg)):
-        raise InputError(f"controller: no hover trim within the actuator limits (found k_rot={k:.4g}, "
-                         f"beta={math.degrees(beta):.3g} deg, psi_0={math.degrees(psi0):.3g} deg"
-                         f"{'' if out['converged'] else ', Newton did not converge'})")
-    return Trim(k, beta, psi0, out["state"], float(out["residual"]))
+    x, beta, y = (float(v) for v in out["x"])
+    if split_cycle:
+        ok = s.stroke_limits[0] <= x <= s.stroke_limits[1] and s.stroke_limits[2] <= y <= s.stroke_limits[3]
+        found = f"amplitude={math.degrees(x):.4g} deg, split={y:.4g}"
+    else:
+        ok = c.k_min <= x <= c.k_max and abs(y) <= math.radians(c.psi0_max_deg)
+        found = f"k_rot={x:.4g}, psi_0={math.degrees(y):.3g} deg"
+    if not (out["converged"] and ok and abs(beta) <= beta_max):
+        raise InputError(f"controller: no hover trim within the actuator limits (found {found}, "
+                         f"beta={math.degrees(beta):.3g} deg{'' if out['converged'] else ', Newton did not converge'})")
+    if split_cycle:
+        return Trim(sc.k_rot, beta, 0.0, out["state"], float(out["residual"]), x, y)
+    return Trim(x, beta, y, out["state"], float(out["residual"]))
 
 
 def _trim_json(t: Trim) -> dict:
@@ -234,16 +268,19 @@ def _trim_json(t: Trim) -> dict:
 
 
 def _trim_from_json(d: dict) -> Trim:
-    st = {k: np.asarray(v, float) for k, v in d["state"].items() if k != "body"}  # numpy, as device_get gives
+    # numpy, as device_get gives; the stroke shape is None for the shared sinusoid
+    st = {k: None if v is None else np.asarray(v, float) for k, v in d["state"].items() if k != "body"}
     body = BodyState(**{k: np.asarray(v, float) for k, v in d["state"]["body"].items()})
-    return Trim(float(d["k_rot"]), float(d["beta"]), float(d["psi_0"]), VehicleState(body, **st), float(d["residual"]))
+    optional = {k: None if d[k] is None else float(d[k]) for k in ("amplitude", "split")}
+    return Trim(float(d["k_rot"]), float(d["beta"]), float(d["psi_0"]), VehicleState(body, **st), float(d["residual"]),
+                **optional)
 
 
 def hover_trim(s: Setup, params: Params) -> Trim:
     """The hover trim of :func:`solve_trim`, solved once and then read from the on-disk cache.
 
     Keyed by every parameter and the integrator's step counts; a float survives JSON exactly."""
-    name = cache.key("hover-trim", params.model_dump(mode="json"), s.samples, s.steps_per_tick, s.substeps)
+    name = cache.key("hover-trim", params.model_dump(mode="json"), s.samples, s.steps_per_tick, s.substeps, s.scheme)
     stored = cache.load("trim", name)
     if stored is not None:
         try:
@@ -255,18 +292,36 @@ def hover_trim(s: Setup, params: Params) -> Trim:
     return trim
 
 
-def setup(params: Params, trimmed: bool = True) -> Setup:
+SCHEMES = ("tunable-impedance", "split-cycle")
+
+
+def setup(params: Params, trimmed: bool = True, scheme: str = "tunable-impedance") -> Setup:
     """Models, step and hover trim for flights with these parameters (the trim: see :func:`hover_trim`).
 
-    ``trimmed=False`` skips the trim, for open-loop studies of a vehicle that cannot hover."""
+    ``trimmed=False`` skips the trim, for open-loop studies of a vehicle that cannot hover.
+    ``scheme="split-cycle"`` is the split-cycle vehicle (``params.split_cycle``): joints fixed at
+    ``split_cycle.k_rot`` and set point 0, each wing's stroke amplitude and split its inputs."""
+    if scheme not in SCHEMES:
+        raise InputError(f"scheme: must be one of {', '.join(SCHEMES)} (got {scheme!r})")
     cache.use_compilation_cache()
     vm = vehicle_model(params)
     samples = samples_per_cycle(params)
-    steps_cycle = stable_steps(vm.wing, params.controller.k_max, params.numerics.flight_steps_per_cycle)
+    sc = params.split_cycle
+    if scheme == "split-cycle":
+        limits = (math.radians(sc.amplitude_min_deg), math.radians(sc.amplitude_max_deg), sc.split_min, sc.split_max)
+        fastest = vm.wing._replace(phi_0=limits[1], split=min(sc.split_min, 1 - sc.split_max))
+        k_max = max(sc.k_rot, params.controller.k_max)
+    else:
+        limits = Setup._field_defaults["stroke_limits"]
+        (a_left, s_left), (a_right, s_right) = params.stroke.wing_shapes()
+        fastest = vm.wing._replace(phi_0=max(a_left, a_right), split=min(s_left, s_right, 1 - s_left, 1 - s_right))
+        k_max = params.controller.k_max
+    steps_cycle = stable_steps(fastest, k_max, params.numerics.flight_steps_per_cycle)
     substeps = params.numerics.wing_substeps
     wing_steps_per_tick = math.ceil(steps_cycle / samples)
     untrimmed = Setup(vm, controller_model(params), math.ceil(wing_steps_per_tick / substeps), substeps, samples,
-                      samples * params.controller.average_cycles, None, math.cos(math.radians(params.controller.crash_tilt_deg)))
+                      samples * params.controller.average_cycles, None, math.cos(math.radians(params.controller.crash_tilt_deg)),
+                      scheme, limits)
     return untrimmed._replace(trim=hover_trim(untrimmed, params)) if trimmed else untrimmed
 
 
@@ -279,7 +334,8 @@ def step_sizes(s: Setup) -> dict:
 
 def hover_command(s: Setup) -> Command:
     t = s.trim  # numpy: nothing to compile
-    return Command(np.full(2, t.k_rot), np.full(2, t.psi_0), np.asarray(t.beta))
+    shape = (None, None) if t.amplitude is None else (np.full(2, t.amplitude), np.full(2, t.split))
+    return Command(np.full(2, t.k_rot), np.full(2, t.psi_0), np.asarray(t.beta), *shape)
 
 
 def initial_vehicle(s: Setup, start) -> VehicleState:
@@ -291,5 +347,5 @@ def initial_vehicle(s: Setup, start) -> VehicleState:
 def plant(s: Setup) -> Plant:
     """The open plant: vehicle model, actuator limits (``controller.k_min`` ... ``beta_max_deg``) and steps."""
     c = s.controller
-    return Plant(s.vehicle, Limits(c.k_min, c.k_max, c.psi0_max, c.beta_max), c.dt, s.crash_cos_tilt,
+    return Plant(s.vehicle, Limits(c.k_min, c.k_max, c.psi0_max, c.beta_max, *s.stroke_limits), c.dt, s.crash_cos_tilt,
                  s.steps_per_tick, s.substeps)

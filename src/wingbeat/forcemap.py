@@ -14,7 +14,7 @@ from tqdm.auto import tqdm
 
 from . import __version__, cache
 from .errors import DivergenceError
-from .params import Params, check_joint_setting, check_set_point, check_stiffness
+from .params import Params, check_amplitude, check_joint_setting, check_set_point, check_split, check_stiffness
 from .wing import (cycle_history_jit, periodic_state, periodic_state_batch_jit, periodic_state_jit, stable_steps,
                    wing_model)
 
@@ -123,6 +123,80 @@ def force_map(params: Params, k_rot, psi0_deg, chunk_rows: int = 8, progress: bo
         },
     )
     return ds
+
+
+def stroke_map(params: Params, split, amplitude_deg, k_rot: float, psi0_deg: float = 0.0, chunk_rows: int = 4,
+               progress: bool = True) -> xr.Dataset:
+    """Cycle-averaged lift, thrust and stroke power of one wing over split cycle x amplitude (1-D arrays),
+    at the fixed joint (k_rot, psi0_deg): the split-cycle counterpart of :func:`force_map`."""
+    import jax
+    import xarray as xr
+
+    from .power import stroke_arms, stroke_power
+    from .wing import cycle_history, stroke, stroke_acceleration
+
+    split, amplitude_deg = np.asarray(split, dtype=float), np.asarray(amplitude_deg, dtype=float)
+    for value in split:
+        check_split(float(value))
+    for value in amplitude_deg:
+        check_amplitude(float(value))
+    check_joint_setting(k_rot, psi0_deg)
+    cache.use_compilation_cache()
+    base = wing_model(params)
+    fastest = base._replace(phi_0=math.radians(amplitude_deg.max()), split=float(min(split.min(), 1 - split.max())))
+    num = _numerics(params, fastest, k_rot)
+    arms = stroke_arms(params)
+
+    def point(tau, amplitude):
+        model = base._replace(phi_0=amplitude, split=tau)
+        st = periodic_state(model, k_rot, math.radians(psi0_deg), **num)
+        t, _, psi, psi_dot, f = cycle_history(model, k_rot, math.radians(psi0_deg), st.state, num["steps"])
+        power = stroke_power(model, arms, psi, psi_dot, stroke(model, t)[1], stroke_acceleration(model, t), f.thrust)[0]
+        return st, jnp.stack([jnp.mean(power), jnp.mean(jnp.maximum(power, 0.0)), jnp.max(power)])
+
+    batch = jax.jit(jax.vmap(jax.vmap(point, (None, 0)), (0, None)))
+    amplitude = jnp.radians(jnp.asarray(amplitude_deg))
+    n_chunks = math.ceil(len(split) / chunk_rows)
+    padded = np.resize(split, n_chunks * chunk_rows)
+    fields = {name: [] for name in ("mean_lift", "mean_thrust", "psi_min", "psi_max", "residual", "cycles", "power")}
+    for i in tqdm(range(n_chunks), desc="stroke map", unit="chunk", disable=not progress):
+        st, power = batch(jnp.asarray(padded[i * chunk_rows:(i + 1) * chunk_rows]), amplitude)
+        for name in fields:
+            fields[name].append(np.asarray(power if name == "power" else getattr(st, name)))
+    data = {name: np.concatenate(v)[: len(split)] for name, v in fields.items()}
+    w = params.weight
+    dims = ("split", "amplitude")
+    per_weight = {"units": "body weights (m_body g)"}
+    watts = {"units": "W/N (per newton of body weight)"}
+    return xr.Dataset(
+        {
+            "mean_lift_per_weight": (dims, data["mean_lift"] / w, {"long_name": "cycle-mean lift per wing", **per_weight}),
+            "mean_thrust_per_weight": (dims, data["mean_thrust"] / w, {
+                "long_name": "cycle-mean thrust per wing (+ along increasing stroke angle)", **per_weight}),
+            "mean_stroke_power_per_weight": (dims, data["power"][..., 0] / w, {"long_name": "mean stroke power", **watts}),
+            "positive_stroke_power_per_weight": (dims, data["power"][..., 1] / w,
+                                                 {"long_name": "mean positive stroke power (no regeneration)", **watts}),
+            "peak_stroke_power_per_weight": (dims, data["power"][..., 2] / w, {"long_name": "peak stroke power", **watts}),
+            "psi_min": (dims, np.degrees(data["psi_min"]), {"units": "deg"}),
+            "psi_max": (dims, np.degrees(data["psi_max"]), {"units": "deg"}),
+            "periodicity_residual": (dims, data["residual"], {"units": "rad"}),
+            "cycles": (dims, data["cycles"].astype(np.int32), {"long_name": "stroke cycles run"}),
+        },
+        coords={
+            "split": ("split", split, {"long_name": "split cycle: the downstroke's fraction of the period", "units": "1"}),
+            "amplitude": ("amplitude", amplitude_deg, {"long_name": "stroke amplitude", "units": "deg"}),
+        },
+        attrs={
+            "title": "wingbeat split-cycle stroke map (forces and stroke power of one wing)",
+            "wingbeat_version": __version__,
+            "parameters": params.model_dump_json(),
+            "k_rot": k_rot,
+            "psi0_deg": psi0_deg,
+            "body_weight_N": w,
+            "periodic_tol_rad": params.numerics.periodic_tol,
+            "steps_per_cycle": num["steps"],
+        },
+    )
 
 
 def stroke_history(params: Params, k_rot: float, psi0_deg: float) -> xr.Dataset:

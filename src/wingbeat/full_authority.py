@@ -117,8 +117,7 @@ class FullAuthority:
         value = jnp.concatenate([start, jnp.zeros(3)])
         diag = {"estimated_velocity": jnp.zeros(3), "roll_command_deg": jnp.zeros(()),
                 "saturated": jnp.asarray(False)}
-        u = jnp.concatenate([jnp.asarray(trim.k_rot, float), jnp.asarray(trim.psi_0, float),
-                             jnp.asarray(trim.beta, float)[None]])
+        u = self.inputs(trim)
         return State(jnp.tile(value, (self.window, 1)), Estimate(value, jnp.zeros(6)), jnp.zeros(6), jnp.zeros(6),
                      u, diag)
 
@@ -167,8 +166,8 @@ class FullAuthority:
         wanted = jnp.stack([jnp.clip(surge, -g.fx_max * weight, g.fx_max * weight),
                             jnp.clip(lift, g.lift_min * weight, g.lift_max * weight),
                             *jnp.clip(moment, -moment_max, moment_max)])
-        u, saturated = _allocate(self, s.command, wanted)
-        achieved = _channels(self, u)
+        u, saturated = self.allocate(s.command, wanted)
+        achieved = self.channels(u)
 
         # what the observer is told the vehicle will do, and the integrators (stopped while clipped)
         body = jnp.stack([achieved[0], -jnp.sin(roll) * achieved[1], jnp.cos(roll) * achieved[1]]) / self.mass
@@ -179,7 +178,22 @@ class FullAuthority:
         near = jnp.concatenate([jnp.abs(error) < g.i_radius, jnp.ones(3, bool)])
         integral = jnp.where(saturated | ~near, s.integral, s.integral + errors * self.dt)
         diag = {"estimated_velocity": velocity, "roll_command_deg": jnp.degrees(roll_ref), "saturated": saturated}
-        return State(past, est, integral, next_accel, u, diag), Command(u[:2], u[2:4], u[4])
+        return State(past, est, integral, next_accel, u, diag), self.command(u)
+
+    # the actuators, as the cascade above sees them (wingbeat.split_cycle replaces these four)
+    def inputs(self, trim: Command):
+        """The five inputs, in authority.INPUTS order, of a command."""
+        return jnp.concatenate([jnp.asarray(trim.k_rot, float), jnp.asarray(trim.psi_0, float),
+                                jnp.asarray(trim.beta, float)[None]])
+
+    def allocate(self, u, wanted):
+        return _allocate(self, u, wanted)
+
+    def channels(self, u):
+        return _channels(self, u)
+
+    def command(self, u) -> Command:
+        return Command(u[:2], u[2:4], u[4])
 
 
 def _channels(c: FullAuthority, u):
@@ -288,7 +302,7 @@ def seek_scores(rec, targets, dt: float) -> dict:
 
 def hover_roll(params: Params, controller, roll_deg: float = 2.0, duration_s: float = 3.0, averaged: bool = False):
     """Hovering at the origin, started with ``roll_deg`` of roll (full model, or the averaged one): Record."""
-    from .api import flight_setup
+    from .api import flight_setup, scheme_of
     from .averaged import averaged_plant, hover_state, rollout_averaged
     from .body import _multiply, quaternion_zxy
     from .flight import hover_command, initial_vehicle, plant
@@ -296,7 +310,7 @@ def hover_roll(params: Params, controller, roll_deg: float = 2.0, duration_s: fl
     from .scenario_config import make_scenario
     from .scenarios import flight_inputs
 
-    s = flight_setup(params)
+    s = flight_setup(params, scheme_of(controller))
     start = hover_state(s) if averaged else initial_vehicle(s, (0.0, 0.0, 0.0))
     q = _multiply(quaternion_zxy(jnp.radians(roll_deg), 0.0, 0.0), jnp.asarray(start.body.attitude))
     start = start._replace(body=start.body._replace(attitude=q))
@@ -312,6 +326,12 @@ def roll_scores(rec, dt: float) -> dict:
     t = np.arange(len(rec.crash)) * dt
     return {"roll_after_1s_deg": float(np.degrees(np.abs(rec.angles[t >= 1.0 - 1e-9, 0]).max())),
             "displacement_m": float(np.linalg.norm(rec.position - rec.position[0], axis=1).max())}
+
+
+def tuning_score(seek: dict, roll: dict) -> float:
+    """The tuning's score of :func:`seek_scores` and :func:`roll_scores` (see :func:`tune`); lower is better."""
+    return float(np.minimum(seek["arrival_s"], 10.0).max() + 1e4 * np.maximum(seek["held_m"].max() - 0.02, 0.0)
+                 + 10 * roll["roll_after_1s_deg"] + 100 * roll["displacement_m"] + 1000 * seek["crashed"].any())
 
 
 TUNING_GRID = {"roll_wn": (14.0, 18.0, 22.0), "roll_zeta": (0.5, 0.6), "lat_wn": (1.0, 1.2)}
@@ -342,8 +362,7 @@ def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | No
         rec = fly_averaged(params, scenarios, controller)
         sc = seek_scores(rec, targets, dt)
         roll = roll_scores(hover_roll(params, controller, averaged=True), dt)
-        score = (np.minimum(sc["arrival_s"], 10.0).max() + 1e4 * np.maximum(sc["held_m"].max() - 0.02, 0.0)
-                 + 10 * roll["roll_after_1s_deg"] + 100 * roll["displacement_m"] + 1000 * sc["crashed"].any())
+        score = tuning_score(sc, roll)
         results.append((float(score), dict(zip(grid, values)), float(sc["arrival_s"].max()), float(sc["held_m"].max()),
                         roll["roll_after_1s_deg"], roll["displacement_m"]))
         log(f"{dict(zip(grid, values))}: score {score:.3f} (latest arrival {sc['arrival_s'].max():.2f} s, "

@@ -39,6 +39,36 @@ class Environment(Section):
 class Stroke(Section):
     phi_0_deg: float = _unit("deg", "stroke amplitude phi_0 (Eq 22); 0 holds the wings still", default=60.0, ge=0, le=90)
     frequency_hz: float = _unit("Hz", "flapping frequency, omega / 2 pi (Eq 22)", default=25.0, gt=0)
+    split_cycle: float = _unit("1", "split cycle tau: the fraction of the period the downstroke (phi falling: backwards) "
+                                    "takes; 0.5 is the paper's sinusoid (docs/conventions.md, 'Stroke waveforms')",
+                               default=0.5, gt=0.2, lt=0.8)
+    amplitude_offset_deg: float = _unit("deg", "per wing: the left wing's amplitude is phi_0 + this, the right's phi_0 - this",
+                                        default=0.0, ge=-90, le=90)
+    split_offset: float = _unit("1", "per wing: the left wing's split is split_cycle + this, the right's split_cycle - this",
+                                default=0.0, ge=-0.6, le=0.6)
+
+    @model_validator(mode="after")
+    def _check_wings(self) -> Stroke:
+        for side, sign in (("left", 1), ("right", -1)):
+            amplitude = self.phi_0_deg + sign * self.amplitude_offset_deg
+            if not 0 <= amplitude <= 90:
+                raise ValueError(f"the {side} wing's amplitude phi_0_deg {'+-'[sign < 0]} amplitude_offset_deg = "
+                                 f"{amplitude:g} deg must be within [0, 90]")
+            split = self.split_cycle + sign * self.split_offset
+            if not 0.2 < split < 0.8:
+                raise ValueError(f"the {side} wing's split split_cycle {'+-'[sign < 0]} split_offset = {split:g} "
+                                 "must be within (0.2, 0.8)")
+        return self
+
+    @property
+    def sinusoidal(self) -> bool:
+        """Both wings on the paper's phi_0 cos(omega t) (Eq 22)."""
+        return self.split_cycle == 0.5 and self.amplitude_offset_deg == 0 and self.split_offset == 0
+
+    def wing_shapes(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """((amplitude [rad], split) left, (amplitude, split) right)."""
+        return tuple((math.radians(self.phi_0_deg + s * self.amplitude_offset_deg), self.split_cycle + s * self.split_offset)
+                     for s in (1, -1))
 
 
 class Aero(Section):
@@ -75,6 +105,9 @@ class Wing(Section):
                                    "docs/reproduction.md)", default=1.0e-9, gt=0)
     b_psi: float = _unit("N m s", "passive pitch damping of one wing (Table 1 prints 1e-8; fitted to Section 4)",
                          default=5.7e-6, ge=0)
+    J_phi: float = _unit("kg m^2", "stroke moment of inertia of one wing about its stroke axis, for stroke power (not "
+                                   "printed: a uniform plate with J_psi's areal density, docs/reproduction.md)",
+                         default=1.26e-8, ge=0)
     cop_chord_fraction: float = _unit(
         "1", "chordwise centre of pressure of each blade element, from the pitch axis",
         default=0.25, gt=0, le=1,
@@ -197,6 +230,27 @@ class Controller(Section):
         return self
 
 
+class SplitCycle(Section):
+    """The split-cycle (SC) vehicle of ``--controller split-cycle``: passive joints, a stroke actuator per wing."""
+
+    k_rot: float = _unit("N m/rad", "stiffness of both passive joints (set point 0), as on flexure-hinged vehicles; "
+                                    "the paper's nominal k_rot (Section 6.2)", default=3.7e-3, gt=0)
+    amplitude_min_deg: float = _unit("deg", "smallest stroke amplitude the actuators give", default=30.0, gt=0, lt=90)
+    amplitude_max_deg: float = _unit("deg", "largest stroke amplitude (the stroke stays within +-90 deg with beta)",
+                                     default=75.0, gt=0, lt=90)
+    split_min: float = _unit("1", "smallest split cycle the actuators give", default=0.3, gt=0.2, lt=0.8)
+    split_max: float = _unit("1", "largest split cycle", default=0.7, gt=0.2, lt=0.8)
+    crossover: float = _unit("rad/s", "amplitude and split filter crossover, as the joints' (not printed)", default=40.0, gt=0)
+
+    @model_validator(mode="after")
+    def _check_box(self) -> SplitCycle:
+        if not self.amplitude_min_deg < self.amplitude_max_deg:
+            raise ValueError("need amplitude_min_deg < amplitude_max_deg")
+        if not self.split_min < 0.5 < self.split_max:
+            raise ValueError("need split_min < 0.5 < split_max")
+        return self
+
+
 class Numerics(Section):
     steps_per_cycle: int = _unit("1", "fixed RK4 steps per stroke cycle", default=64, ge=16, le=100000)
     flight_steps_per_cycle: int = _unit("1", "flights: wing-pitch RK4 steps per stroke cycle (at least the stable count)",
@@ -218,6 +272,7 @@ class Params(Section):
     joint: Joint = Joint()
     body: Body = Body()
     controller: Controller = Controller()
+    split_cycle: SplitCycle = SplitCycle()
     numerics: Numerics = Numerics()
 
     @property
@@ -395,6 +450,18 @@ def check_set_point(psi0_deg: float) -> None:
     """A set point must lie strictly inside (-90, 90) deg."""
     if not math.isfinite(psi0_deg) or abs(psi0_deg) >= 90:
         raise InputError(f"--psi0: set point must satisfy |psi_0| < 90 deg (got {psi0_deg})")
+
+
+def check_split(split: float, name: str = "--split-cycle") -> None:
+    """A split cycle (the downstroke's fraction of the period) must lie strictly inside (0.2, 0.8)."""
+    if not math.isfinite(split) or not 0.2 < split < 0.8:
+        raise InputError(f"{name}: split cycle must satisfy 0.2 < tau < 0.8 (got {split})")
+
+
+def check_amplitude(amplitude_deg: float, name: str = "--amplitude-deg") -> None:
+    """A stroke amplitude must lie strictly inside (0, 90) deg."""
+    if not math.isfinite(amplitude_deg) or not 0 < amplitude_deg < 90:
+        raise InputError(f"{name}: stroke amplitude must satisfy 0 < amplitude < 90 deg (got {amplitude_deg})")
 
 
 def check_joint_setting(k_rot: float, psi0_deg: float) -> None:

@@ -44,6 +44,10 @@ class Limits(NamedTuple):
     k_max: float
     psi0_max: float  # |set point| [rad]
     beta_max: float  # |stroke bias| [rad]
+    amplitude_min: float = 0.0        # split-cycle stroke amplitude [rad]
+    amplitude_max: float = math.pi / 2
+    split_min: float = 0.2            # split cycle [1]
+    split_max: float = 0.8
 
 
 class Inputs(NamedTuple):
@@ -138,6 +142,12 @@ class Record(NamedTuple):
     wind: jnp.ndarray       # world frame, at the CoM [m/s]
     crash: jnp.ndarray      # CRASH_* code, sticky
     diagnostics: dict       # the controller's ``diagnostics(state)``, if it has one
+    psi: jnp.ndarray | None = None        # (2,) wing pitch [rad] and its rate [rad/s]: what stroke power
+    psi_dot: jnp.ndarray | None = None    # needs (wingbeat.power)
+    amplitude: jnp.ndarray | None = None  # (2,) split-cycle stroke amplitude and split as applied (None:
+    split: jnp.ndarray | None = None      # the shared sinusoid), and as commanded
+    command_amplitude: jnp.ndarray | None = None
+    command_split: jnp.ndarray | None = None
 
     def at(self, i) -> Record:
         """One flight of a batched record (or one tick of a single one)."""
@@ -150,10 +160,14 @@ class Record(NamedTuple):
 
 
 def clip_command(limits: Limits, cmd: Command) -> Command:
-    """The actuator limits: k_rot in [k_min, k_max], |psi_0| <= psi0_max, |beta| <= beta_max."""
+    """The actuator limits: k_rot in [k_min, k_max], |psi_0| <= psi0_max, |beta| <= beta_max, and a
+    stroke shape's amplitude and split within theirs."""
+    shaped = cmd.amplitude is not None
     return Command(jnp.clip(cmd.k_rot, limits.k_min, limits.k_max),
                    jnp.clip(cmd.psi_0, -limits.psi0_max, limits.psi0_max),
-                   jnp.clip(cmd.beta, -limits.beta_max, limits.beta_max))
+                   jnp.clip(cmd.beta, -limits.beta_max, limits.beta_max),
+                   jnp.clip(cmd.amplitude, limits.amplitude_min, limits.amplitude_max) if shaped else None,
+                   jnp.clip(cmd.split, limits.split_min, limits.split_max) if shaped else None)
 
 
 def _controller_step(controller, state, m: Measurement, ref: Reference) -> tuple[Any, Command]:
@@ -182,15 +196,18 @@ def _checked_command(out) -> tuple[Any, Command]:
                          f"got {type(out).__name__} of length {len(out) if isinstance(out, tuple) else '?'}")
     state, cmd = out
     try:
-        k_rot, psi_0, beta = cmd
+        k_rot, psi_0, beta, *shape = cmd
+        amplitude, split = shape if shape else (None, None)
     except (TypeError, ValueError):
-        raise InputError("controller: the command must be Command(k_rot, psi_0, beta)") from None
+        raise InputError("controller: the command must be Command(k_rot, psi_0, beta[, amplitude, split])") from None
     shapes = tuple(jnp.shape(x) for x in (k_rot, psi_0, beta))
     if shapes != ((2,), (2,), ()):
         raise InputError(f"controller: the command needs k_rot (2,), psi_0 (2,) and beta () "
                          f"(left, right wing; rad), got shapes {shapes}")
-    as_float = lambda x: jnp.asarray(x, float)  # noqa: E731
-    return state, Command(as_float(k_rot), as_float(psi_0), as_float(beta))
+    if (amplitude is None) != (split is None) or (amplitude is not None and (jnp.shape(amplitude), jnp.shape(split)) != ((2,), (2,))):
+        raise InputError("controller: a stroke command needs both amplitude (2,) [rad] and split (2,) (left, right wing)")
+    as_float = lambda x: None if x is None else jnp.asarray(x, float)  # noqa: E731
+    return state, Command(*map(as_float, (k_rot, psi_0, beta, amplitude, split)))
 
 
 def truth(state: VehicleState):
@@ -257,6 +274,9 @@ def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref
     else:
         sensor, m = sense(plant, sensor, state, noise, index)
     ctrl, cmd = _controller_step(controller, flight.controller, m, Reference(target, pitch_ref))
+    if cmd.amplitude is not None and state.amplitude is None:
+        raise InputError("controller: it commands the stroke shape (amplitude, split), but the vehicle has the shared "
+                         "sinusoid: start it from a split-cycle trim (wingbeat.flight_setup(params, 'split-cycle'))")
     cmd = clip_command(plant.limits, cmd)
     t = index * plant.dt + jnp.arange(plant.steps_per_tick) * h
     overlap = jnp.clip(jnp.minimum(t + h, impulse.start + impulse.duration)
@@ -275,7 +295,8 @@ def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref
     diagnostics = controller.diagnostics(ctrl) if hasattr(controller, "diagnostics") else {}
     rec = Record(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)), b.rates,
                  state.beta, state.k_rot, state.psi_0, cmd.k_rot, cmd.psi_0, cmd.beta, m.position, m.angles,
-                 jnp.zeros(3) if field is None else jnp.stack(field(t[0], tuple(b.position))), crash, diagnostics)
+                 jnp.zeros(3) if field is None else jnp.stack(field(t[0], tuple(b.position))), crash, diagnostics,
+                 state.psi, state.psi_dot, state.amplitude, state.split, cmd.amplitude, cmd.split)
     crash = jnp.where(crash == CRASH_NONE, _crash_code(plant, new), crash)
     new = jax.tree_util.tree_map(lambda a, b_: jnp.where(crash == CRASH_NONE, a, b_), new, state)
     return FlightState(new, ctrl, crash, sensor), rec

@@ -1,7 +1,9 @@
 """The two-winged vehicle: wing forces and lever arms in the body frame (Section 5, Eqs 34-35).
 
 Both wings share the stroke phi = phi_0 cos(omega t) + beta (Eq 37); each has its own pitch state
-(psi, psi') obeying Eq 29 with its own joint (k_rot, psi_0).  The commanded joint settings and
+(psi, psi') obeying Eq 29 with its own joint (k_rot, psi_0).  A vehicle whose state carries a stroke
+shape (``VehicleState.amplitude`` and ``split``) gives each wing its own split-cycle waveform
+instead (``wing.split_phase``), with its amplitude and split behind first-order lags like the joints.  The commanded joint settings and
 stroke bias reach the vehicle through first-order "filter/actuator" lags (Fig 12), which are part
 of the continuous state.  Geometry (docs/conventions.md, "Wing geometry"): phi > 0 sweeps a wing
 forwards; the left wing is on +y.  As in the paper (Section 3) the aerodynamics sees only the
@@ -26,7 +28,7 @@ from .aero import SpanRule, body_relative_forces, span_rule, wing_forces_trig
 from .body import BodyModel, BodyState, body_model, newton_euler, world_to_body
 from .params import Params
 from .planform import Planform
-from .wing import WingModel, pitch_acceleration, wing_model
+from .wing import WingModel, pitch_acceleration, split_phase, wing_model
 
 LEFT, RIGHT = 1.0, -1.0  # the sign of y of each wing
 
@@ -42,6 +44,7 @@ class VehicleModel(NamedTuple):
     k_rate: float
     psi0_rate: float
     span: SpanRule | None = None  # the blade-element stations when aero.body_relative, else None
+    stroke_rate: float = 40.0  # crossover of the stroke shape's lags (amplitude, split) [rad/s]
 
 
 def vehicle_model(params: Params) -> VehicleModel:
@@ -50,7 +53,8 @@ def vehicle_model(params: Params) -> VehicleModel:
     if params.aero.body_relative:
         span = span_rule(Planform.from_wing(params.wing), params.numerics.span_nodes)._replace(radius=params.wing.R_W)
     return VehicleModel(wing_model(params), body_model(params), b.H_0, b.U_0, b.W_body / 2,
-                        b.R_0 - b.W_body / 2, c.beta_crossover, c.k_crossover, c.psi0_crossover, span)
+                        b.R_0 - b.W_body / 2, c.beta_crossover, c.k_crossover, c.psi0_crossover, span,
+                        params.split_cycle.crossover)
 
 
 class VehicleState(NamedTuple):
@@ -62,6 +66,8 @@ class VehicleState(NamedTuple):
     k_rot: jnp.ndarray    # (left, right) joint stiffness after the actuator lag [N m/rad]
     psi_0: jnp.ndarray    # (left, right) joint set points after the actuator lag [rad]
     beta: jnp.ndarray     # stroke bias after the actuator lag [rad]
+    amplitude: jnp.ndarray | None = None  # (left, right) stroke amplitudes after their lag [rad]; None: the
+    split: jnp.ndarray | None = None      # shared sinusoid of Eq 22; split: the downstroke's fraction of the period
 
 
 class Command(NamedTuple):
@@ -70,6 +76,8 @@ class Command(NamedTuple):
     k_rot: jnp.ndarray   # (left, right)
     psi_0: jnp.ndarray   # (left, right)
     beta: jnp.ndarray
+    amplitude: jnp.ndarray | None = None  # (left, right) [rad]: split-cycle stroke actuators; None holds the
+    split: jnp.ndarray | None = None      # stroke shape as it is (a vehicle without one has the sinusoid)
 
 
 class Wing(NamedTuple):
@@ -77,6 +85,8 @@ class Wing(NamedTuple):
     psi_dot: jnp.ndarray
     k_rot: jnp.ndarray
     psi_0: jnp.ndarray
+    amplitude: jnp.ndarray | None = None
+    split: jnp.ndarray | None = None
 
 
 class Flat(NamedTuple):
@@ -96,7 +106,9 @@ class Flat(NamedTuple):
 
 def flatten(s: VehicleState) -> Flat:
     b = s.body
-    wing = lambda i: Wing(s.psi[i], s.psi_dot[i], s.k_rot[i], s.psi_0[i])  # noqa: E731
+    shaped = s.amplitude is not None
+    wing = lambda i: Wing(s.psi[i], s.psi_dot[i], s.k_rot[i], s.psi_0[i],  # noqa: E731
+                          s.amplitude[i] if shaped else None, s.split[i] if shaped else None)
     return Flat(tuple(b.position), tuple(b.velocity), tuple(b.attitude), tuple(b.rates), wing(0), wing(1), s.beta)
 
 
@@ -104,7 +116,9 @@ def unflatten(f: Flat) -> VehicleState:
     stack = jnp.stack
     pair = lambda name: stack([getattr(f.left, name), getattr(f.right, name)])  # noqa: E731
     body = BodyState(stack(f.position), stack(f.velocity), stack(f.attitude), stack(f.rates))
-    return VehicleState(body, pair("psi"), pair("psi_dot"), pair("k_rot"), pair("psi_0"), jnp.asarray(f.beta))
+    shaped = f.left.amplitude is not None
+    return VehicleState(body, pair("psi"), pair("psi_dot"), pair("k_rot"), pair("psi_0"), jnp.asarray(f.beta),
+                        pair("amplitude") if shaped else None, pair("split") if shaped else None)
 
 
 def wing_wrench(model: VehicleModel, side, sin_phi, cos_phi, sin_psi, cos_psi, lift, thrust):
@@ -124,12 +138,32 @@ def wing_wrench(model: VehicleModel, side, sin_phi, cos_phi, sin_psi, cos_psi, l
 
 
 class Actuators(NamedTuple):
-    """The joints and the stroke bias as applied at one instant (after the lags)."""
+    """The joints and the stroke bias (and shape) as applied at one instant (after the lags)."""
 
     k_rot: tuple    # (left, right) [N m/rad]
     psi_0: tuple    # (left, right) [rad]
     beta: jnp.ndarray
     beta_dot: jnp.ndarray
+    amplitude: tuple | None = None  # (left, right) [rad]; None: the shared sinusoid
+    split: tuple | None = None
+    amplitude_dot: tuple | None = None
+    split_dot: tuple | None = None
+
+
+def wing_strokes(model: VehicleModel, t, act: Actuators):
+    """(phi, phi') of each wing at time t: the shared phi_0 cos(omega t) + beta (Eqs 22, 37), or each
+    wing's split-cycle waveform with its lagged amplitude and split, their rates included in phi'."""
+    w = model.wing
+    if act.amplitude is None:
+        phi = w.phi_0 * jnp.cos(w.omega * t) + act.beta  # Eq 37
+        phi_dot = -w.phi_0 * w.omega * jnp.sin(w.omega * t) + act.beta_dot
+        return ((phi, phi_dot),) * 2
+    out = []
+    for a, tau, a_dot, tau_dot in zip(act.amplitude, act.split, act.amplitude_dot, act.split_dot):
+        theta, rate, d_split = split_phase(w.omega * t, tau)
+        cos, sin = jnp.cos(theta), jnp.sin(theta)
+        out.append((a * cos + act.beta, a_dot * cos - a * sin * (w.omega * rate + d_split * tau_dot) + act.beta_dot))
+    return tuple(out)
 
 
 class AirMotion(NamedTuple):
@@ -161,11 +195,12 @@ def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators, air: AirMoti
     aerodynamics (``model.span`` set) they also see ``air``, the body's motion through the air.
     """
     w = model.wing
-    phi = w.phi_0 * jnp.cos(w.omega * t) + act.beta  # Eq 37
-    phi_dot = -w.phi_0 * w.omega * jnp.sin(w.omega * t) + act.beta_dot
-    sin_phi, cos_phi = jnp.sin(phi), jnp.cos(phi)
+    strokes = wing_strokes(model, t, act)
+    shared = act.amplitude is None  # one phi for both wings: its sine and cosine once
+    trig = [(jnp.sin(phi), jnp.cos(phi)) for phi, _ in (strokes[:1] if shared else strokes)] * (2 if shared else 1)
     force, torque, rates = [0.0] * 3, [0.0] * 3, []
-    for side, (psi, psi_dot), k_rot, psi_0 in zip((LEFT, RIGHT), pitch, act.k_rot, act.psi_0):
+    for side, (psi, psi_dot), k_rot, psi_0, (_, phi_dot), (sin_phi, cos_phi) in zip(
+            (LEFT, RIGHT), pitch, act.k_rot, act.psi_0, strokes, trig):
         sin_psi, cos_psi = jnp.sin(psi), jnp.cos(psi)
         if model.span is None:
             f = wing_forces_trig(w, sin_psi, cos_psi, psi_dot, phi_dot)
@@ -208,13 +243,54 @@ def _body_derivative(model: VehicleModel, body, wrench, ext_force, ext_torque, w
 def derivative(model: VehicleModel, t, s: Flat, cmd: Command, ext_force, ext_torque, wind=None) -> Flat:
     """d/dt of the whole vehicle: actuator lags, both pitch ODEs (Eq 29) and the body (Eqs 32-33)."""
     beta_dot = model.beta_rate * (cmd.beta - s.beta)
-    act = Actuators((s.left.k_rot, s.right.k_rot), (s.left.psi_0, s.right.psi_0), s.beta, beta_dot)
+    sides = (s.left, s.right)
+    shape = _shape_rates(model, sides, cmd)
+    act = Actuators((s.left.k_rot, s.right.k_rot), (s.left.psi_0, s.right.psi_0), s.beta, beta_dot,
+                    *(None, None, None, None) if shape is None else shape)
     wind_b = body_wind(wind, t, s[:4])
     pitch, wrench = pitch_and_wrench(model, t, _pitch(s), act, air_motion(s[:4], wind_b))
     p_dot, v_dot, q_dot, om_dot = _body_derivative(model, s[:4], wrench, ext_force, ext_torque, wind_b)
-    lags = [Wing(*rate, model.k_rate * (cmd.k_rot[i] - wing.k_rot), model.psi0_rate * (cmd.psi_0[i] - wing.psi_0))
-            for i, (rate, wing) in enumerate(zip(pitch, (s.left, s.right)))]
+    lags = [Wing(*rate, model.k_rate * (cmd.k_rot[i] - wing.k_rot), model.psi0_rate * (cmd.psi_0[i] - wing.psi_0),
+                 *(None, None) if shape is None else (shape[2][i], shape[3][i]))
+            for i, (rate, wing) in enumerate(zip(pitch, sides))]
     return Flat(p_dot, v_dot, q_dot, om_dot, lags[0], lags[1], beta_dot)
+
+
+def shape_targets(sides, cmd: Command):
+    """The commanded (amplitude, split) of each wing; a command without them holds the shape as it is."""
+    held = cmd.amplitude is None
+    return (tuple(w.amplitude if held else cmd.amplitude[i] for i, w in enumerate(sides)),
+            tuple(w.split if held else cmd.split[i] for i, w in enumerate(sides)))
+
+
+def _shape_rates(model: VehicleModel, sides, cmd: Command):
+    """(amplitude, split, their rates) of the lagged stroke shape, or None for the shared sinusoid."""
+    if sides[0].amplitude is None:
+        return None
+    amp, split = shape_targets(sides, cmd)
+    return (tuple(w.amplitude for w in sides), tuple(w.split for w in sides),
+            tuple(model.stroke_rate * (a - w.amplitude) for a, w in zip(amp, sides)),
+            tuple(model.stroke_rate * (c - w.split) for c, w in zip(split, sides)))
+
+
+def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma) -> Actuators:
+    """The joints, bias and stroke shape sigma after a step's start, from ``sides`` (the left and right
+    :class:`Wing`) and ``beta`` there, the command held: the first-order lags of Fig 12 solved
+    exactly, x(sigma) = x_c + (x - x_c) exp(-rate sigma), with their rates."""
+    def toward(x, target, rate):
+        return target + (x - target) * jnp.exp(-rate * sigma)
+
+    b = toward(beta, cmd.beta, model.beta_rate)
+    shape = (None,) * 4
+    if sides[0].amplitude is not None:  # each wing its own split-cycle stroke
+        amp_target, split_target = shape_targets(sides, cmd)
+        amp = tuple(toward(w.amplitude, a, model.stroke_rate) for w, a in zip(sides, amp_target))
+        split = tuple(toward(w.split, c, model.stroke_rate) for w, c in zip(sides, split_target))
+        shape = (amp, split, tuple(model.stroke_rate * (a - x) for a, x in zip(amp_target, amp)),
+                 tuple(model.stroke_rate * (c - x) for c, x in zip(split_target, split)))
+    return Actuators(tuple(toward(w.k_rot, cmd.k_rot[i], model.k_rate) for i, w in enumerate(sides)),
+                     tuple(toward(w.psi_0, cmd.psi_0[i], model.psi0_rate) for i, w in enumerate(sides)),
+                     b, model.beta_rate * (cmd.beta - b), *shape)
 
 
 def _axpy(a, x, y):
@@ -279,14 +355,7 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     wind_b = None if winds is None else world_to_body(b[2], winds[0])
 
     def actuators(sigma):
-        """The lagged joints and bias sigma after the step's start."""
-        def toward(x, target, rate):
-            return target + (x - target) * jnp.exp(-rate * sigma)
-
-        beta = toward(s.beta, cmd.beta, model.beta_rate)
-        return Actuators(tuple(toward(w.k_rot, cmd.k_rot[i], model.k_rate) for i, w in enumerate(sides)),
-                         tuple(toward(w.psi_0, cmd.psi_0[i], model.psi0_rate) for i, w in enumerate(sides)),
-                         beta, model.beta_rate * (cmd.beta - beta))
+        return lagged(model, sides, s.beta, cmd, sigma)
 
     air_at, k1_body = None, None  # air_at(sigma): the body's motion through the air sigma after t
     if model.span is not None:
@@ -337,7 +406,8 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     k2 = body(1, _axpy(0.5 * h, k1, b), wrenches[1])
     k3 = body(1, _axpy(0.5 * h, k2, b), wrenches[1])
     k4 = body(2, _axpy(h, k3, b), wrenches[2])
-    wings = [Wing(*p, k, p0) for p, k, p0 in zip(pitch, end.k_rot, end.psi_0)]
+    wings = [Wing(*p, k, p0, *(None, None) if end.amplitude is None else (end.amplitude[i], end.split[i]))
+             for i, (p, k, p0) in enumerate(zip(pitch, end.k_rot, end.psi_0))]
     return _normalised(Flat(*_rk4_combine(b, k1, k2, k3, k4, h), wings[0], wings[1], end.beta))
 
 

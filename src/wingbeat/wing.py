@@ -1,6 +1,7 @@
 """Passive wing-pitch dynamics and its periodic steady state (Section 4.1, Eqs 22 and 27-31).
 
-For a stroke phi = phi_0 cos(omega t) (+ beta, Eq 37) and a joint (k_rot, psi_0) the pitch obeys
+For a stroke phi = phi_0 cos(omega t) (+ beta, Eq 37), or the split-cycle waveform of
+:func:`split_phase` that contains it, and a joint (k_rot, psi_0) the pitch obeys
 
     J_psi psi'' + b_psi psi' + k_rot (psi - psi_0) - z_CoP F_N(psi, psi', phi') = 0      (Eq 29)
 
@@ -40,11 +41,12 @@ class WingModel(NamedTuple):
     C_T_cutoff: float  # [rad]
     phi_0: float      # stroke amplitude [rad]
     omega: float      # stroke angular frequency [rad/s]
+    split: float = 0.5  # split cycle: the downstroke's fraction of the period (0.5: the sinusoid of Eq 22)
 
 
 WING_PARAMETERS = ("environment.rho", "wing.R_W", "wing.J_psi", "wing.b_psi", "wing.cop_chord_fraction",
                    "aero.C_N_max", "aero.C_T_max", "aero.C_T_cutoff_deg", "aero.C_rot", "stroke.phi_0_deg",
-                   "stroke.frequency_hz")  # the float parameters a WingModel is made of
+                   "stroke.frequency_hz", "stroke.split_cycle")  # the float parameters a WingModel is made of
 
 
 def wing_model(params: Params, values: dict | None = None) -> WingModel:
@@ -73,6 +75,7 @@ def wing_model(params: Params, values: dict | None = None) -> WingModel:
         C_T_cutoff=get("aero.C_T_cutoff_deg") * deg,
         phi_0=get("stroke.phi_0_deg") * deg,
         omega=2 * math.pi * get("stroke.frequency_hz"),
+        split=get("stroke.split_cycle"),
     )
 
 
@@ -88,7 +91,7 @@ def stable_steps(model: WingModel, k_max: float, requested: int) -> int:
     (overdamped: k = 0, lambda -> -(b + b_aero) / J; underdamped: k = k_max), so both ends are
     checked.  The count is rounded up to a multiple of 4 so that 100 Hz control ticks fall on steps.
     """
-    rate = model.phi_0 * model.omega
+    rate = model.phi_0 * model.omega * 0.5 / min(model.split, 1.0 - model.split)  # the faster half-stroke's peak
     k_aero = model.z_cop * model.K_trs * model.C_N_max * rate**2
     b_tot = model.b + model.z_cop * model.K_rot * rate
     lam = max(np.abs(np.linalg.eigvals(np.array([[0.0, 1.0], [-(k + k_aero) / model.J, -b_tot / model.J]]))).max()
@@ -97,9 +100,38 @@ def stable_steps(model: WingModel, k_max: float, requested: int) -> int:
     return max(requested, 4 * math.ceil(needed / 4))
 
 
+def split_phase(theta, split):
+    """The split-cycle waveform's phase: phi = amplitude cos(theta_w) (docs/conventions.md, "Stroke waveforms").
+
+    Within each period of theta = omega t the downstroke (the half-stroke the cycle starts with: phi
+    falling from +amplitude, the wing sweeping backwards; theta_w from 0 to pi) takes the fraction
+    ``split`` and the upstroke (theta_w from pi to 2 pi) the rest, each half a cosine (Doman,
+    Oppenheimer & Sigthorsson 2010): phi is continuous and phi' is zero at both reversals.  Returns
+    theta_w, d theta_w / d theta and d theta_w / d split.
+
+    theta_w is written theta + (warped - r), r being theta modulo 2 pi, so that split = 0.5 gives
+    theta_w = theta and rate 1 exactly: the sinusoid of Eq 22 to the last bit.
+    """
+    two_pi = 2 * jnp.pi
+    r = theta - two_pi * jnp.floor(theta / two_pi)
+    up = 1.0 - split
+    down = r < two_pi * split
+    rate = jnp.where(down, 0.5 / split, 0.5 / up)
+    warped = jnp.where(down, r * rate, jnp.pi + (r - two_pi * split) * rate)
+    d_split = jnp.where(down, -r / (2 * split * split), (r - two_pi) / (2 * up * up))
+    return theta + (warped - r), rate, d_split
+
+
 def stroke(model: WingModel, t, beta=0.0):
-    """Stroke angle and rate: phi = phi_0 cos(omega t) + beta (Eqs 22, 37)."""
-    return model.phi_0 * jnp.cos(model.omega * t) + beta, -model.phi_0 * model.omega * jnp.sin(model.omega * t)
+    """Stroke angle and rate: phi = phi_0 cos(theta_w) + beta (Eqs 22, 37), theta_w = omega t when split = 0.5."""
+    theta, rate, _ = split_phase(model.omega * t, model.split)
+    return model.phi_0 * jnp.cos(theta) + beta, -model.phi_0 * (model.omega * rate) * jnp.sin(theta)
+
+
+def stroke_acceleration(model: WingModel, t):
+    """phi'' of :func:`stroke` (the shape held): -phi_0 (omega d theta_w / d theta)^2 cos(theta_w)."""
+    theta, rate, _ = split_phase(model.omega * t, model.split)
+    return -model.phi_0 * (model.omega * rate) ** 2 * jnp.cos(theta)
 
 
 def pitch_acceleration(model: WingModel, k_rot, psi_0, psi, psi_dot, f_normal):
@@ -261,5 +293,5 @@ def cycle_history(model: WingModel, k_rot, psi_0, state, steps: int = 200):
 cycle_history_jit = jax.jit(cycle_history, static_argnames=("steps",))
 
 
-__all__ = ["WingForces", "WingModel", "wing_model", "stroke", "pitch_acceleration", "rk4_cycle",
+__all__ = ["WingForces", "WingModel", "wing_model", "split_phase", "stroke", "stroke_acceleration", "pitch_acceleration", "rk4_cycle",
            "PeriodicState", "periodic_state", "periodic_state_batch", "CycleAverage", "cycle_average", "cycle_history"]

@@ -1,0 +1,204 @@
+"""Issue 14: split-cycle stroke waveforms, the split-cycle vehicle and controller, actuator power."""
+
+import math
+
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from wingbeat import power as PW
+from wingbeat import scenarios as S
+from wingbeat.api import flight_setup
+from wingbeat.cli import main
+from wingbeat.params import load_params
+from wingbeat.planform import Planform
+from wingbeat.split_cycle import split_cycle
+from wingbeat.wing import cycle_average, periodic_state, stroke, stroke_acceleration, wing_model
+
+PARAMS = load_params()
+MODEL = wing_model(PARAMS)
+PERIOD = 2 * math.pi / MODEL.omega
+STEPS = 200
+
+
+# --------------------------------------------------------------------------- the waveform
+def test_split_one_half_is_the_sinusoid_to_the_last_bit():
+    t = jnp.linspace(0.0, 3 * PERIOD, 3001)
+    phi, phi_dot = stroke(MODEL, t, 0.1)
+    assert jnp.all(phi == MODEL.phi_0 * jnp.cos(MODEL.omega * t) + 0.1)
+    assert jnp.all(phi_dot == -MODEL.phi_0 * MODEL.omega * jnp.sin(MODEL.omega * t))
+
+
+@pytest.mark.parametrize("split", [0.25, 0.4, 0.6, 0.75])
+def test_any_split_keeps_the_period_and_reverses_smoothly(split):
+    model = MODEL._replace(split=split)
+    t = jnp.linspace(0.0, PERIOD, 2001)
+    phi, phi_dot = stroke(model, t)
+    later, later_dot = stroke(model, t + 2 * PERIOD)
+    assert np.allclose(phi, later, atol=1e-12) and np.allclose(phi_dot, later_dot, atol=1e-9)
+    # the reversals: +amplitude at 0, -amplitude after the downstroke's split * period, phi' = 0 at both
+    for when, extreme in ((0.0, model.phi_0), (split * PERIOD, -model.phi_0), (PERIOD, model.phi_0)):
+        angle, rate = stroke(model, jnp.asarray(when))
+        assert abs(angle - extreme) < 1e-12 and abs(rate) < 1e-9
+    # continuous, with phi' its derivative (central differences, away from the kinks of phi'')
+    eps = 1e-7
+    for when in np.linspace(0.01, 0.99, 23) * PERIOD:
+        numeric = (stroke(model, when + eps)[0] - stroke(model, when - eps)[0]) / (2 * eps)
+        assert abs(numeric - stroke(model, when)[1]) < 1e-6 * model.phi_0 * model.omega
+    # the downstroke (phi falling) lasts split * period
+    falling = np.asarray(phi_dot) < 0
+    assert abs(falling.mean() - split) < 2e-3
+
+
+def _means(split, k_rot=3.7e-3, psi_0=0.0, tol=1e-9):
+    st = periodic_state(MODEL._replace(split=split), k_rot, psi_0, steps=STEPS, max_cycles=300, tol=tol)
+    return float(st.mean_lift), float(st.mean_thrust)
+
+
+def test_mirrored_split_flips_thrust_and_keeps_lift():
+    lift, thrust = _means(0.4)
+    lift_m, thrust_m = _means(0.6)
+    assert abs(thrust) > 0.1 * PARAMS.weight  # a 0.1 split change thrusts strongly
+    assert abs(thrust + thrust_m) < 1e-9 * abs(thrust) and abs(lift - lift_m) < 1e-9 * lift
+    assert thrust > 0  # a faster downstroke (the backward sweep) thrusts forwards
+
+
+def test_symmetric_split_gives_no_mean_thrust():
+    lift, thrust = _means(0.5)
+    assert lift > 0.4 * PARAMS.weight and abs(thrust) < 1e-12 * PARAMS.weight
+
+
+def test_set_split_cycle_makes_thrust_at_zero_set_point(capsys):
+    assert main(["forces", "--k-rot", "3.7e-3", "--psi0", "0", "--json", "--set", "stroke.split_cycle=0.55"]) == 0
+    import json
+
+    out = json.loads(capsys.readouterr().out)
+    assert out["mean_thrust_per_weight"] < -0.1  # the slower downstroke thrusts backwards
+
+
+def test_split_is_differentiable_in_the_periodic_state():
+    import jax
+
+    def thrust(split):
+        return cycle_average(MODEL._replace(split=split), 3.7e-3, 0.0, steps=STEPS).thrust
+
+    split = 0.4537  # no RK4 stage on a reversal, where the discrete map has a kink in the split
+    slope = jax.grad(thrust)(split)
+    numeric = (_means(split + 1e-6, tol=1e-14)[1] - _means(split - 1e-6, tol=1e-14)[1]) / 2e-6
+    assert slope < 0 and abs(slope - numeric) < 1e-5 * abs(numeric)
+
+
+# --------------------------------------------------------------------------- power
+def test_stroke_power_matches_an_independent_blade_element_quadrature():
+    """Pitch held fixed, sinusoidal stroke: the mean of -M_aero phi' against a double quadrature over
+    the span and the cycle of each strip's horizontal force times its radius times phi' (Eqs 16-19)."""
+    psi = 0.3
+    arms = PW.stroke_arms(PARAMS)
+    t = jnp.linspace(0.0, PERIOD, 4000, endpoint=False)
+    from wingbeat.aero import wing_forces
+
+    _, phi_dot = stroke(MODEL, t)
+    f = wing_forces(MODEL, jnp.full_like(t, psi), jnp.zeros_like(t), phi_dot)
+    _, aero, _ = PW.stroke_power(MODEL, arms, psi, 0.0, phi_dot, stroke_acceleration(MODEL, t), f.thrust)
+    ours = float(jnp.mean(aero))
+
+    planform, R, a = Planform.from_wing(PARAMS.wing), PARAMS.wing.R_W, PARAMS.aero
+    sin_a, cos_a = abs(math.cos(psi)), abs(math.sin(psi))
+    c_n = a.C_N_max * sin_a
+    cos2a = cos_a**2 - sin_a**2
+    c_t = a.C_T_max * cos2a**2 if sin_a <= math.sin(math.radians(a.C_T_cutoff_deg)) else 0.0
+    rho = PARAMS.environment.rho
+
+    def strip_power(r, time):  # r in m; the strip's horizontal force opposes its motion
+        rate = -MODEL.phi_0 * MODEL.omega * math.sin(MODEL.omega * time)
+        u = r * rate
+        q = 0.5 * rho * planform.chord(r / R) * R * u * abs(u)
+        f_s = -c_n * q * math.copysign(1, math.cos(psi)) * math.cos(psi) - c_t * q * math.copysign(1, math.sin(psi)) * math.sin(psi)
+        return -f_s * r * rate
+
+    span = lambda time: quad(strip_power, 0.0, R, args=(time,), epsabs=0, epsrel=1e-12, limit=200)[0]  # noqa: E731
+    theirs = quad(span, 0.0, PERIOD, epsabs=0, epsrel=1e-10, limit=200)[0] / PERIOD
+    assert ours > 0 and abs(ours - theirs) < 1e-6 * theirs
+
+
+@pytest.mark.parametrize("split", [0.5, 0.35])
+def test_inertial_stroke_power_averages_to_zero(split):
+    still = MODEL._replace(split=split, K_trs=0.0, K_rot=0.0)  # aerodynamics off
+    arms = PW.stroke_arms(PARAMS)
+    t = jnp.linspace(0.0, PERIOD, 20000, endpoint=False)
+    _, phi_dot = stroke(still, t)
+    total, aero, inertial = PW.stroke_power(still, arms, 0.0, 0.0, phi_dot, stroke_acceleration(still, t), 0.0)
+    assert jnp.all(aero == 0.0) and jnp.allclose(total, inertial)
+    assert abs(float(jnp.mean(inertial))) < 1e-7 * float(jnp.mean(jnp.abs(inertial)))
+
+
+def test_muscle_power_is_spring_force_times_input_rate():
+    """Holding a joint costs no mechanical power; stiffening it works against both springs (Eqs 1-14)."""
+    j = PARAMS.joint
+    held = PW.muscle_power(j, 3.7e-3, 0.1, 0.0, 0.0, 0.2)
+    assert held[0] == 0.0 and held[1] == 0.0
+    p1, p2 = PW.muscle_power(j, 3.7e-3, 0.0, 1e-2, 0.0, 0.0)
+    from wingbeat.joint import activations_for, spring_force
+
+    x_c, _ = activations_for(j, 3.7e-3, 0.0)
+    expected = spring_force(j, x_c) * 1e-2 / (2 * j.pulley_radius**2 * j.A)
+    assert abs(p1 - expected) < 1e-12 * expected and abs(p2 - expected) < 1e-12 * expected
+
+
+# --------------------------------------------------------------------------- the split-cycle vehicle
+@pytest.fixture(scope="module")
+def sc_flights():
+    """Hover-takeoff, the (1, 1, 1) target seek and the Section 7.5 blow, split-cycle controller."""
+    s = flight_setup(PARAMS, "split-cycle")
+    scs = [S.make_scenario(name="hover-takeoff"), S.make_scenario(name="target-seek"), S.make_scenario(name="perturbation")]
+    batch = S.fly_batch(s, scs, split=False, controller=split_cycle(PARAMS))
+    return s, [(sc, batch.at(i), S.summarize(s, sc, batch.at(i), 0.0)) for i, sc in enumerate(scs)]
+
+
+def test_split_cycle_trim_hovers_on_its_stroke_shape(sc_flights):
+    s, _ = sc_flights
+    assert s.scheme == "split-cycle" and s.trim.residual < 1e-9
+    assert 50 < math.degrees(s.trim.amplitude) < 70 and abs(s.trim.split - 0.5) < 0.01
+    assert s.trim.k_rot == PARAMS.split_cycle.k_rot and s.trim.psi_0 == 0.0
+
+
+def test_split_cycle_flies_to_the_paper_controllers_limits(sc_flights):
+    """test_flight's acceptance limits of the paper's controller, met by the split-cycle controller."""
+    s, ((_, takeoff, sum_t), (_, seek, sum_s), (_, blow, sum_b)) = sc_flights
+    t = np.arange(len(takeoff.crash)) * s.controller.dt
+    assert np.abs(takeoff.position[t >= 4.0, 2] - 1.0).max() < 0.01 and sum_t["arrival_time_s"] <= 2.53
+    assert sum_s["arrival_time_s"] <= 4.41 and sum_s["final_error_m"] < 0.0168
+    assert np.linalg.norm(blow.position[t >= 5.0], axis=1).max() < 0.05 and sum_b["arrival_time_s"] <= 4.37
+    assert not any(x["crashed"] for x in (sum_t, sum_s, sum_b))
+    # it steers with the stroke alone: joints passive and fixed, the shapes changed
+    assert np.all(seek.k_rot == PARAMS.split_cycle.k_rot) and np.all(seek.psi_0 == 0.0)
+    assert np.ptp(seek.amplitude[:, 0] - seek.amplitude[:, 1]) > 0.01 and np.ptp(seek.split.mean(axis=1)) > 1e-3
+
+
+def test_power_samples_are_the_flights_own(sc_flights):
+    """Re-integrating each tick from its record lands on the next tick's recorded pitch."""
+    s, flights = sc_flights
+    _, seek, _ = flights[1]
+    samples = PW.flight_samples(s, PARAMS, seek)
+    assert np.abs(samples.end_psi[:-1] - seek.psi[1:]).max() < 1e-9
+    assert samples.stroke_power.shape == (len(seek.crash), s.steps_per_tick * s.substeps, 2)
+    assert np.all(samples.muscles == 0.0)  # passive joints: no muscle work
+
+
+# --------------------------------------------------------------------------- bad input
+@pytest.mark.parametrize("args, field", [
+    (["forces", "--k-rot", "3.7e-3", "--psi0", "0", "--set", "stroke.split_cycle=0.85"], "split_cycle"),
+    (["forces", "--k-rot", "3.7e-3", "--psi0", "0", "--set", "stroke.split_cycle=abc"], "split_cycle"),
+    (["forces", "--k-rot", "3.7e-3", "--psi0", "0", "--set", "stroke.amplitude_offset_deg=40"], "amplitude"),
+    (["forcemap", "--split-cycle", "0.1:0.5:3", "--amplitude-deg", "30:60:2", "--out", "x.nc"], "--split-cycle"),
+    (["forcemap", "--split-cycle", "0.3:0.7:3", "--amplitude-deg", "30:95:2", "--out", "x.nc"], "--amplitude-deg"),
+    (["forcemap", "--split-cycle", "0.3:0.7:3", "--amplitude-deg", "0:60:2", "--out", "x.nc"], "--amplitude-deg"),
+    (["forcemap", "--split-cycle", "0.3:0.7:3", "--out", "x.nc"], "--amplitude-deg"),
+])
+def test_bad_stroke_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, args, field):
+    monkeypatch.chdir(tmp_path)
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and field in err and "Traceback" not in err
+    assert not (tmp_path / "x.nc").exists()
