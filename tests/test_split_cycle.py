@@ -159,17 +159,19 @@ def sc_flights():
 def test_split_cycle_trim_hovers_on_its_stroke_shape(sc_flights):
     s, _ = sc_flights
     assert s.scheme == "split-cycle" and s.trim.residual < 1e-9
-    assert 50 < math.degrees(s.trim.amplitude) < 70 and abs(s.trim.split - 0.5) < 0.01
+    assert abs(math.degrees(s.trim.amplitude) - 60.0) < 0.1 and abs(s.trim.split - 0.5) < 0.01  # the TI trim's stroke
     assert s.trim.k_rot == PARAMS.split_cycle.k_rot and s.trim.psi_0 == 0.0
 
 
 def test_split_cycle_flies_to_the_paper_controllers_limits(sc_flights):
-    """test_flight's acceptance limits of the paper's controller, met by the split-cycle controller."""
+    """test_flight's acceptance limits of the paper's controller (its measured value + 0.25 s, or x 1.5),
+    met by the split-cycle controller."""
     s, ((_, takeoff, sum_t), (_, seek, sum_s), (_, blow, sum_b)) = sc_flights
     t = np.arange(len(takeoff.crash)) * s.controller.dt
-    assert np.abs(takeoff.position[t >= 4.0, 2] - 1.0).max() < 0.01 and sum_t["arrival_time_s"] <= 2.53
-    assert sum_s["arrival_time_s"] <= 4.41 and sum_s["final_error_m"] < 0.0168
-    assert np.linalg.norm(blow.position[t >= 5.0], axis=1).max() < 0.05 and sum_b["arrival_time_s"] <= 4.37
+    tick = 1e-9  # times are whole ticks: 253 x 0.01 s is 2.5300000000000002
+    assert np.abs(takeoff.position[t >= 4.0, 2] - 1.0).max() < 0.01 and sum_t["arrival_time_s"] <= 2.28 + 0.25 + tick
+    assert sum_s["arrival_time_s"] <= 4.16 + 0.25 + tick and sum_s["final_error_m"] < 0.0112 * 1.5
+    assert np.linalg.norm(blow.position[t >= 5.0], axis=1).max() < 0.05 and sum_b["arrival_time_s"] <= 4.12 + 0.25 + tick
     assert not any(x["crashed"] for x in (sum_t, sum_s, sum_b))
     # it steers with the stroke alone: joints passive and fixed, the shapes changed
     assert np.all(seek.k_rot == PARAMS.split_cycle.k_rot) and np.all(seek.psi_0 == 0.0)

@@ -233,8 +233,9 @@ class Controller(Section):
 class SplitCycle(Section):
     """The split-cycle (SC) vehicle of ``--controller split-cycle``: passive joints, a stroke actuator per wing."""
 
-    k_rot: float = _unit("N m/rad", "stiffness of both passive joints (set point 0), as on flexure-hinged vehicles; "
-                                    "the paper's nominal k_rot (Section 6.2)", default=3.7e-3, gt=0)
+    k_rot: float = _unit("N m/rad", "stiffness of both passive joints (set point 0), as on flexure-hinged vehicles; the TI "
+                                    "hover trim's (4.12e-3), so that both schemes hover on the paper's 60 deg stroke",
+                         default=4.12e-3, gt=0)
     amplitude_min_deg: float = _unit("deg", "smallest stroke amplitude the actuators give", default=30.0, gt=0, lt=90)
     amplitude_max_deg: float = _unit("deg", "largest stroke amplitude (the stroke stays within +-90 deg with beta)",
                                      default=75.0, gt=0, lt=90)

@@ -1,0 +1,177 @@
+"""The report's section "TI against SC" (issue 14): the paper's central claim, measured.
+
+The paper's conclusion argues that tunable impedance (TI) beats split-cycle (SC) control: one stroke
+actuator for both wings instead of one per wing, no change of the stroke's shape (which "increases
+the power consumption of stroke actuators"), and no need for stroke actuators of higher bandwidth.
+Here the three controllers fly the same vehicle, aerodynamics and manoeuvres on the full model:
+
+- ``mahjoubi2012``, the paper's TI controller;
+- ``full-authority``, TI with all five inputs (issue 12);
+- ``split-cycle``, the SC baseline (:mod:`wingbeat.split_cycle`): passive joints, a stroke actuator
+  per wing, the same cascade and tuning method as full-authority.
+
+Each manoeuvre is flown once clean (times, power, bandwidth: :mod:`wingbeat.power`) and with the
+paper's 2 mm / 1 deg measurement noise over ``SEEDS`` seeds (the success rate, with its 95 %
+Wilson interval).  ``make reproduce`` calls :func:`section`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from .params import Params
+
+MANOEUVRES = ("hover-takeoff", "target-seek", "perturbation")
+SEEDS = 100
+NOISE = (2.0, 1.0)  # mm, deg: the paper's Section 7.4
+CONTROLLERS = ("mahjoubi2012", "full-authority", "split-cycle")
+# what each scheme drives: (stroke actuators, joint actuators)
+ACTUATORS = {"tunable-impedance": ("1 stroke actuator for both wings", "2 muscles (linear actuators) per wing joint"),
+             "split-cycle": ("1 stroke actuator per wing (2)", "none: passive flexure joints")}
+
+
+def actuator_power(setup, params: Params, rec) -> dict:
+    """Stroke and joint actuator power and bandwidth of one flight (a ``plant.Record``), in W per N of weight.
+
+    TI's one stroke actuator drives both wings (its power is the two wings' sum); SC has one per
+    wing.  Mean positive power counts no regeneration; the peak is the largest of any one actuator."""
+    from .power import f95, flight_samples, highest_harmonic
+
+    samples = flight_samples(setup, params, rec)
+    ticks, n = samples.phi.shape[:2]
+    per_cycle = setup.samples * n
+    w = params.weight
+    shared = rec.amplitude is None  # the TI vehicle: one stroke actuator
+    stroke = samples.stroke_power.reshape(ticks * n, 2)
+    stroke = stroke.sum(axis=1, keepdims=True) if shared else stroke
+    phi = samples.phi.reshape(ticks * n, 2)[:, :1 if shared else 2]
+    muscles = samples.muscles.reshape(ticks * n, 4)
+    x = samples.x.reshape(ticks * n, 4)
+    dt = setup.controller.dt / n
+    joints = bool(np.any(muscles != 0.0))
+    whole = ticks // setup.samples * per_cycle  # the samples of whole stroke cycles
+
+    def cycles(a):
+        return a[:whole].reshape(-1, per_cycle, a.shape[1])
+
+    return {
+        "stroke_mean_W_per_N": float(stroke.mean(axis=0).sum() / w),
+        "stroke_positive_W_per_N": float(np.maximum(stroke, 0.0).mean(axis=0).sum() / w),
+        "stroke_absolute_W_per_N": float(np.abs(stroke).mean(axis=0).sum() / w),
+        "stroke_peak_W_per_N": float(stroke.max() / w),
+        "stroke_total_peak_W_per_N": float(stroke.sum(axis=1).max() / w),
+        "joint_positive_W_per_N": float(np.maximum(muscles, 0.0).mean(axis=0).sum() / w),
+        "joint_absolute_W_per_N": float(np.abs(muscles).mean(axis=0).sum() / w),
+        "joint_peak_W_per_N": float(muscles.max() / w),
+        "stroke_f95_hz": max(f95(phi[:, i], dt) for i in range(phi.shape[1])),
+        "stroke_highest_harmonic": max(highest_harmonic(phi[:, i], per_cycle) for i in range(phi.shape[1])),
+        "joint_f95_hz": max(f95(x[:, i], dt) for i in range(4)) if joints else 0.0,
+        "stroke_actuators": phi.shape[1], "joint_actuators": 4 if joints else 0,
+        "cycle_power_W_per_N": (cycles(stroke).mean(axis=1).sum(axis=1) / w).tolist(),
+        "cycle_peak_W_per_N": (cycles(stroke).max(axis=(1, 2)) / w).tolist(),
+        "cycle_joint_W_per_N": (np.abs(cycles(muscles)).mean(axis=1).sum(axis=1) / w).tolist(),
+    }
+
+
+def compare(params: Params, log=print) -> dict:
+    """Every controller on every manoeuvre: clean (numbers and power) and noisy (success rate)."""
+    from .api import flight_setup, get_controller, scheme_of
+    from .authority_report import _wilson
+    from .scenario_config import make_scenario
+    from .scenarios import fly_batch, summarize
+
+    out = {}
+    for name in CONTROLLERS:
+        controller = get_controller(name, params)
+        s = flight_setup(params, scheme_of(controller))
+        log(f"  {name}: {', '.join(MANOEUVRES)}, each clean and {SEEDS} seeds at {NOISE[0]:g} mm / {NOISE[1]:g} deg")
+        flights = [make_scenario(name=m, **({} if seed < 0 else {"noise_pos_mm": NOISE[0], "noise_ang_deg": NOISE[1],
+                                                                 "seed": seed}))
+                   for m in MANOEUVRES for seed in range(-1, SEEDS)]  # all 6 s: one batch, one compilation
+        rec = fly_batch(s, flights, controller=controller)
+        rows = {}
+        for j, manoeuvre in enumerate(MANOEUVRES):
+            first = j * (SEEDS + 1)
+            summaries = [summarize(s, flights[i], rec.at(i), 0.0) for i in range(first, first + SEEDS + 1)]
+            ok = sum(1 for x in summaries[1:] if x["arrival_time_s"] is not None and not x["crashed"])
+            clean = summaries[0]
+            rows[manoeuvre] = {"arrival_s": clean["arrival_time_s"], "crashed": clean["crashed"],
+                               "final_error_m": clean["final_error_m"], "successes": ok, "rate": ok / SEEDS,
+                               "ci95": _wilson(ok, SEEDS), **actuator_power(s, params, rec.at(first))}
+        out[name] = {"scheme": scheme_of(controller), "manoeuvres": rows}
+    return out
+
+
+def power_figure(results: dict, dt_cycle: float, path: Path) -> Path:
+    """Stroke power over the (1, 1, 1) target seek, per stroke cycle, for each controller."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .plots import _save
+
+    fig, axes = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True, layout="constrained")
+    for name, r in results.items():
+        m = r["manoeuvres"]["target-seek"]
+        t = (np.arange(len(m["cycle_power_W_per_N"])) + 0.5) * dt_cycle
+        axes[0].plot(t, m["cycle_power_W_per_N"], label=name)
+        axes[1].plot(t, m["cycle_peak_W_per_N"], label=name)
+        axes[2].plot(t, m["cycle_joint_W_per_N"], label=name)
+    axes[0].set_ylabel("stroke power, cycle mean\n[W per N of weight]")
+    axes[1].set_ylabel("peak stroke power of\nany one actuator [W/N]")
+    axes[2].set_ylabel("joint actuators, mean\n|power| [W/N]")
+    axes[2].set_xlabel("time [s]")
+    axes[0].legend()
+    axes[0].set_title("Target seek to (1, 1, 1): stroke and joint actuator power (TI against SC)")
+    for ax in axes:
+        ax.grid(alpha=0.3)
+    return _save(fig, path, tight=False)
+
+
+def section(out: Path, log=print) -> str:
+    """Fly the comparison, write ``comparison/summary.json`` and the power figure, return the report text."""
+    from .params import load_params
+    from .results import write_json
+
+    params = load_params("mahjoubi2012")
+    folder = Path(out) / "comparison"
+    log(f"TI against SC: {len(CONTROLLERS)} controllers x {len(MANOEUVRES)} manoeuvres x (1 + {SEEDS}) flights")
+    results = compare(params, log)
+    write_json(results, folder / "summary.json")
+    power_figure(results, 1.0 / params.stroke.frequency_hz, folder / "power.png")
+    return text(results)
+
+
+def _time(x) -> str:
+    return "never" if x is None else f"{x:.2f} s"
+
+
+def text(results: dict) -> str:
+    names = list(results)
+    head = "| manoeuvre | quantity | " + " | ".join(names) + " |"
+    lines = [head, "|---|---|" + "---:|" * len(names)]
+
+    def row(manoeuvre, label, fmt):
+        lines.append(f"| {manoeuvre} | {label} | " + " | ".join(fmt(results[n]["manoeuvres"][manoeuvre]) for n in names) + " |")
+
+    for m in MANOEUVRES:
+        row(m, "clean flight: arrival within 5 cm", lambda r: _time(r["arrival_s"]) + (" (crashed)" if r["crashed"] else ""))
+        row(m, f"{NOISE[0]:g} mm / {NOISE[1]:g} deg noise: arrive [95 % Wilson], {SEEDS} seeds",
+            lambda r: f"{r['rate']:.0%} [{r['ci95'][0]:.0%}, {r['ci95'][1]:.0%}]")
+        row(m, "stroke power: mean / positive [W/N]",
+            lambda r: f"{r['stroke_mean_W_per_N']:.2f} / {r['stroke_positive_W_per_N']:.2f}")
+        row(m, "stroke power peak: any one actuator / all together [W/N]",
+            lambda r: f"{r['stroke_peak_W_per_N']:.1f} / {r['stroke_total_peak_W_per_N']:.1f}")
+        row(m, "joint actuators: positive / peak [W/N]",
+            lambda r: f"{r['joint_positive_W_per_N']:.3f} / {r['joint_peak_W_per_N']:.2f}")
+        row(m, "bandwidth: stroke f_95 / highest harmonic >= 1 %; joints f_95",
+            lambda r: f"{r['stroke_f95_hz']:.1f} Hz / {r['stroke_highest_harmonic']}; {r['joint_f95_hz']:.1f} Hz")
+    lines.append("| all | actuators | " + " | ".join(
+        f"{ACTUATORS[results[n]['scheme']][0]}; {ACTUATORS[results[n]['scheme']][1]}" for n in names) + " |")
+    return "\n".join(lines)
+
+
+__all__ = ["MANOEUVRES", "CONTROLLERS", "SEEDS", "actuator_power", "compare", "power_figure", "section", "text"]
