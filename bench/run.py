@@ -233,6 +233,40 @@ def bench_moving_air(n=256):
               f"({many / base[1] - 1:+.0%})")
 
 
+def bench_waveforms(n=256):
+    """What a general (per-wing, split-cycle) stroke costs against the shared sinusoid, same run.
+
+    The same 6 s target seek under the paper's controller, on the general code path with split 0.5:
+    the same flight to rounding.  Configured: the parameters' per-wing strokes (``VehicleModel.strokes``,
+    shared by a batch); commanded: the split-cycle vehicle's per-flight stroke state, held."""
+    import numpy as np
+
+    from wingbeat import flight as F
+    from wingbeat import scenarios as S
+
+    params = load_params()
+    setup = F.setup(params)
+    a = setup.vehicle.wing.phi_0
+    configured = setup._replace(vehicle=setup.vehicle._replace(strokes=((a, 0.5), (a, 0.5))))
+    state = setup.trim.state
+    commanded = setup._replace(trim=setup.trim._replace(state=state._replace(amplitude=np.full(2, a), split=np.full(2, 0.5))))
+    sc = S.make_scenario(name="target-seek")
+    batch = [S.make_scenario(name="target-seek", seed=i) for i in range(n - 1)]  # odd: one device
+    print(f"stroke waveforms: 6 s target-seek, one flight and {n} flights (vmap, 1 device), default preset")
+    base = None
+    for label, s in (("shared sinusoid (baseline)", setup), ("configured per-wing waveform, split 0.5", configured),
+                     ("per-flight stroke state (split-cycle), held", commanded)):
+        rec, _ = S.fly(s, sc)
+        single = best_of(lambda: S.fly(s, sc))
+        S.fly_batch(s, batch)
+        many = best_of(lambda: S.fly_batch(s, batch), repeats=2) * n / (n - 1)
+        if base is None:
+            base, reference = (single, many), rec
+        gap = float(np.abs(rec.position - reference.position).max())
+        print(f"  {label:40s} {single * 1e3:7.1f} ms ({single / base[0] - 1:+.0%})   {n}: {many:6.2f} s "
+              f"({many / base[1] - 1:+.0%}; goal within +20 %)   position differs by {gap:.1e} m")
+
+
 def bench_study(tmp):
     """Flights per second of noise studies (target-seek, 6 s, 2 mm / 1 deg) in-process and on 2 Dask workers."""
     from wingbeat.study import make_config, run_study
@@ -462,20 +496,24 @@ if __name__ == "__main__":
     parser.add_argument("--no-reproduce", action="store_true", help="skip timing `wingbeat reproduce` cold and warm "
                                                                     "(minutes)")
     parser.add_argument("--moving-air", action="store_true", help="only the cost of body-relative wings and turbulence")
+    parser.add_argument("--waveforms", action="store_true", help="only the cost of a general stroke waveform")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
     with tempfile.TemporaryDirectory() as tmp:
         if args.moving_air:
             bench_moving_air()
+        elif args.waveforms:
+            bench_waveforms()
         else:
             bench_processes(tmp, reproduce=not args.no_reproduce)
-        if not (args.processes or args.moving_air):
+        if not (args.processes or args.moving_air or args.waveforms):
             os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
             bench_force_map()
             bench_flight()
             bench_gradient()
             bench_envs()
             bench_moving_air()
+            bench_waveforms()
             bench_study(tmp)
             bench_averaged()

@@ -13,7 +13,7 @@ from wingbeat.api import flight_setup
 from wingbeat.cli import main
 from wingbeat.params import load_params
 from wingbeat.planform import Planform
-from wingbeat.split_cycle import split_cycle
+from wingbeat.split_cycle import split_cycle_controller
 from wingbeat.wing import cycle_average, periodic_state, stroke, stroke_acceleration, wing_model
 
 PARAMS = load_params()
@@ -89,6 +89,58 @@ def test_split_is_differentiable_in_the_periodic_state():
     assert slope < 0 and abs(slope - numeric) < 1e-5 * abs(numeric)
 
 
+def test_configured_per_wing_strokes_reach_the_vehicle():
+    """A larger left stroke rolls the vehicle right-wing-down (positive roll), its mirror the other way,
+    open loop from the default trim; the common split moves it along x (Eq 34)."""
+    from wingbeat import flight as F
+
+    hover = flight_setup(PARAMS)
+    command = F.hover_command(hover)
+
+    def rates(**stroke):
+        p = load_params(overrides={f"stroke.{k}": v for k, v in stroke.items()})
+        s = F.setup(p, trimmed=False)
+        assert s.vehicle.strokes is not None
+        _, samples = F.open_loop(s, hover.trim.state, command, cycles=2)
+        return samples.rates[-1], samples.velocity[-1]
+
+    (roll_left, *_), _ = rates(amplitude_offset_deg=3.0)
+    (roll_right, *_), _ = rates(amplitude_offset_deg=-3.0)
+    assert roll_left > 0.05 and abs(roll_left + roll_right) < 1e-6 * roll_left
+    _, (forwards, *_) = rates(split_cycle=0.47)  # a faster downstroke thrusts forwards
+    _, (sinusoid, *_) = rates(split_cycle=0.5, amplitude_offset_deg=1e-9)  # the same phase of the 25 Hz shaking
+    assert forwards - sinusoid > 0.05
+
+
+def test_stroke_rate_includes_the_changing_shape():
+    """phi' of a wing whose amplitude, split and bias are moving through their lags is d phi / dt."""
+    from wingbeat.vehicle import Command, Wing, lagged, vehicle_model, wing_strokes
+
+    vm = vehicle_model(PARAMS)
+    sides = (Wing(0.1, 2.0, 4e-3, 0.0, 1.0, 0.5), Wing(-0.1, 1.0, 4e-3, 0.0, 1.1, 0.45))
+    cmd = Command(jnp.full(2, 4e-3), jnp.zeros(2), 0.2, jnp.array([1.2, 0.9]), jnp.array([0.42, 0.55]))
+    t0, eps = 0.0137, 1e-7
+
+    def phi(sigma):
+        return jnp.stack([p[0] for p in wing_strokes(vm, t0 + sigma, lagged(vm, sides, 0.05, cmd, sigma))])
+
+    for sigma in (0.0, 0.003, 0.007):
+        rate = jnp.stack([p[1] for p in wing_strokes(vm, t0 + sigma, lagged(vm, sides, 0.05, cmd, sigma))])
+        numeric = (phi(sigma + eps) - phi(sigma - eps)) / (2 * eps)
+        assert np.allclose(rate, numeric, rtol=1e-6, atol=1e-5)
+
+
+def test_stroke_shape_lags_are_first_order_step_responses():
+    from wingbeat import flight as F
+
+    s = flight_setup(PARAMS, "split-cycle")
+    cmd = F.hover_command(s)._replace(amplitude=jnp.array([1.2, 0.9]), split=jnp.array([0.45, 0.55]))
+    end, _ = F.open_loop(s, s.trim.state, cmd, 1)
+    decay = math.exp(-PARAMS.split_cycle.crossover / PARAMS.stroke.frequency_hz)
+    np.testing.assert_allclose(end.amplitude, [1.2, 0.9] + (s.trim.amplitude - np.array([1.2, 0.9])) * decay, rtol=1e-9)
+    np.testing.assert_allclose(end.split, [0.45, 0.55] + (s.trim.split - np.array([0.45, 0.55])) * decay, rtol=1e-9)
+
+
 # --------------------------------------------------------------------------- power
 def test_stroke_power_matches_an_independent_blade_element_quadrature():
     """Pitch held fixed, sinusoidal stroke: the mean of -M_aero phi' against a double quadrature over
@@ -152,7 +204,7 @@ def sc_flights():
     """Hover-takeoff, the (1, 1, 1) target seek and the Section 7.5 blow, split-cycle controller."""
     s = flight_setup(PARAMS, "split-cycle")
     scs = [S.make_scenario(name="hover-takeoff"), S.make_scenario(name="target-seek"), S.make_scenario(name="perturbation")]
-    batch = S.fly_batch(s, scs, split=False, controller=split_cycle(PARAMS))
+    batch = S.fly_batch(s, scs, split=False, controller=split_cycle_controller(PARAMS))
     return s, [(sc, batch.at(i), S.summarize(s, sc, batch.at(i), 0.0)) for i, sc in enumerate(scs)]
 
 

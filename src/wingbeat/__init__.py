@@ -29,6 +29,9 @@ _EXPORTS = {
     "Command": "vehicle", "VehicleState": "vehicle",
     "control_authority": "authority", "averaged_plant": "averaged", "rollout_averaged": "averaged",
     "fly_averaged": "averaged", "FullAuthority": "full_authority", "FullAuthorityGains": "full_authority",
+    "SplitCycle": "split_cycle", "split_cycle_controller": "split_cycle", "stroke_map": "forcemap",
+    "flight_samples": "power", "cycle_power": "power", "stroke_power": "power", "stroke_arms": "power",
+    "actuator_power": "comparison",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]
@@ -37,7 +40,7 @@ __all__ = sorted(_EXPORTS) + ["__version__"]
 _SUBMODULES = {"aero", "api", "body", "cache", "calibrate", "controller", "envs", "errors", "flight", "forcemap",
                "joint", "params", "planform", "plant", "plots", "results", "scenarios", "sensitivity", "study", "vehicle",
                "wing", "animate", "wind", "stability", "wind_report", "authority", "averaged", "full_authority",
-               "authority_report"}
+               "authority_report", "split_cycle", "power", "comparison"}
 
 
 def __getattr__(name):

@@ -172,7 +172,7 @@ def plot_forcemap(
     file: Annotated[Path, typer.Argument(help="netCDF file written by `wingbeat forcemap`")],
     out: Annotated[Optional[Path], typer.Option("--out", help="folder for the PNGs (default: beside FILE)")] = None,
 ) -> None:
-    """Draw Figs 9 (maps) and 10 (cross-sections) from a force-map file."""
+    """Draw Figs 9 (maps) and 10 (cross-sections) from a force-map file (or a split-cycle stroke map)."""
     if not file.is_file():
         raise InputError(f"FILE: no such file {str(file)!r}")
     import xarray as xr
@@ -184,8 +184,13 @@ def plot_forcemap(
     except Exception as exc:  # any unreadable file is the user's input problem
         raise InputError(f"FILE: cannot read {str(file)!r} as netCDF ({type(exc).__name__})") from None
     missing = {"mean_lift_per_weight", "mean_thrust_per_weight"} - set(ds.data_vars)
+    if not missing and set(ds.dims) == {"split", "amplitude"}:  # forcemap --split-cycle
+        from .plots import stroke_map_figure
+
+        typer.echo(f"wrote {stroke_map_figure(ds, (out or file.parent) / 'stroke_map.png')}")
+        return
     if missing or set(ds.dims) != {"k_rot", "psi0"}:
-        raise InputError(f"FILE: {str(file)!r} is not a wingbeat force map (needs dims k_rot, psi0)")
+        raise InputError(f"FILE: {str(file)!r} is not a wingbeat force map (needs dims k_rot, psi0, or split, amplitude)")
     for path in forcemap_figures(ds, out or file.parent):
         typer.echo(f"wrote {path}")
 

@@ -47,6 +47,7 @@ def actuator_power(setup, params: Params, rec) -> dict:
     stroke = samples.stroke_power.reshape(ticks * n, 2)
     stroke = stroke.sum(axis=1, keepdims=True) if shared else stroke
     phi = samples.phi.reshape(ticks * n, 2)[:, :1 if shared else 2]
+    shape = samples.waveform.reshape(ticks * n, 2)[:, :1 if shared else 2]
     muscles = samples.muscles.reshape(ticks * n, 4)
     x = samples.x.reshape(ticks * n, 4)
     dt = setup.controller.dt / n
@@ -66,7 +67,7 @@ def actuator_power(setup, params: Params, rec) -> dict:
         "joint_absolute_W_per_N": float(np.abs(muscles).mean(axis=0).sum() / w),
         "joint_peak_W_per_N": float(muscles.max() / w),
         "stroke_f95_hz": max(f95(phi[:, i], dt) for i in range(phi.shape[1])),
-        "stroke_highest_harmonic": max(highest_harmonic(phi[:, i], per_cycle) for i in range(phi.shape[1])),
+        "stroke_highest_harmonic": max(highest_harmonic(shape[:, i], per_cycle) for i in range(phi.shape[1])),
         "joint_f95_hz": max(f95(x[:, i], dt) for i in range(4)) if joints else 0.0,
         "stroke_actuators": phi.shape[1], "joint_actuators": 4 if joints else 0,
         "cycle_power_W_per_N": (cycles(stroke).mean(axis=1).sum(axis=1) / w).tolist(),
@@ -131,18 +132,82 @@ def power_figure(results: dict, dt_cycle: float, path: Path) -> Path:
     return _save(fig, path, tight=False)
 
 
+SPLITS = np.linspace(0.3, 0.7, 9)
+AMPLITUDES_DEG = np.linspace(40.0, 80.0, 9)
+
+
 def section(out: Path, log=print) -> str:
-    """Fly the comparison, write ``comparison/summary.json`` and the power figure, return the report text."""
+    """Fly the comparison, write ``comparison/`` (summary.json, power.png, stroke_map.nc and .png),
+    return the report text."""
+    from .forcemap import stroke_map
     from .params import load_params
-    from .results import write_json
+    from .plots import stroke_map_figure
+    from .results import write_json, write_netcdf
 
     params = load_params("mahjoubi2012")
     folder = Path(out) / "comparison"
+    log(f"TI against SC: the stroke map ({len(SPLITS)} splits x {len(AMPLITUDES_DEG)} amplitudes, one wing)")
+    ds = stroke_map(params, SPLITS, AMPLITUDES_DEG, params.split_cycle.k_rot, progress=False)
+    write_netcdf(ds, folder / "stroke_map.nc")
+    stroke_map_figure(ds, folder / "stroke_map.png")
     log(f"TI against SC: {len(CONTROLLERS)} controllers x {len(MANOEUVRES)} manoeuvres x (1 + {SEEDS}) flights")
     results = compare(params, log)
     write_json(results, folder / "summary.json")
     power_figure(results, 1.0 / params.stroke.frequency_hz, folder / "power.png")
-    return text(results)
+    return text(results) + "\n\n" + claims(results, ds)
+
+
+def claims(results: dict, ds) -> str:
+    """The paper's three claims, each against the numbers above (docs/reproduction.md, "TI against SC")."""
+    sc = results["split-cycle"]["manoeuvres"]
+    ti = {n: results[n]["manoeuvres"] for n in results if results[n]["scheme"] == "tunable-impedance"}
+
+    def extra(key, m):  # SC against the cheaper of the TI controllers, in percent
+        best = min(r[m][key] for r in ti.values())
+        return 100 * (sc[m][key] / best - 1)
+
+    power = [extra("stroke_positive_W_per_N", m) for m in MANOEUVRES]
+    a60 = int(np.argmin(np.abs(ds.amplitude.values - 60.0)))
+    p = ds.mean_stroke_power_per_weight.values[:, a60]
+    thrust = ds.mean_thrust_per_weight.values[:, a60]
+    i5, i4 = int(np.argmin(np.abs(ds.split.values - 0.5))), int(np.argmin(np.abs(ds.split.values - 0.4)))
+    joint_share = max(r[m]["joint_positive_W_per_N"] / r[m]["stroke_positive_W_per_N"] for r in ti.values() for m in MANOEUVRES)
+    joint_f95 = max(r[m]["joint_f95_hz"] for r in ti.values() for m in MANOEUVRES)
+    sc_harmonic = max(sc[m]["stroke_highest_harmonic"] for m in MANOEUVRES)
+    ti_harmonic = max(r[m]["stroke_highest_harmonic"] for r in ti.values() for m in MANOEUVRES)
+    f95 = max(m["stroke_f95_hz"] for r in results.values() for m in r["manoeuvres"].values())
+    peak_one = [sc[m]["stroke_peak_W_per_N"] / min(r[m]["stroke_peak_W_per_N"] for r in ti.values()) for m in MANOEUVRES]
+    peak_all = [sc[m]["stroke_total_peak_W_per_N"] / min(r[m]["stroke_total_peak_W_per_N"] for r in ti.values())
+                for m in MANOEUVRES]
+    return "\n".join([
+        "**Claim by claim** (this model, these manoeuvres):", "",
+        "1. *SC needs one stroke actuator per wing, TI one for both.*  True by construction: SC flies on two stroke "
+        "actuators, TI on one.  But TI needs what the paper does not count: two muscles per wing joint, four in all.  "
+        f"They are small actuators: at most {100 * joint_share:.2f} % of the stroke actuator's positive power, and "
+        f"slow (f_95 at most {joint_f95:.1f} Hz, against the 25 Hz stroke).",
+        "2. *SC changes the stroke's shape, which costs stroke power.*  "
+        + ("Holds, but by little: " if min(power) > 0 else "Not clearly: ")
+        + "SC's mean positive stroke power against the cheaper TI controller is "
+        + ", ".join(f"{x:+.1f} % ({m})" for x, m in zip(power, MANOEUVRES)) + ".  "
+        f"On one wing at 60 deg, a split of 0.4 (a faster downstroke) gives {thrust[i4]:+.2f} weights of thrust for "
+        f"{100 * (p[i4] / p[i5] - 1):+.0f} % stroke power over the sinusoid: forward thrust by the stroke's shape is "
+        "expensive, but these manoeuvres need splits within a few hundredths of 0.5.  Peak power of any one "
+        "actuator: SC/TI = " + ", ".join(f"{x:.2f}" for x in peak_one) + "; of all stroke actuators together: "
+        + ", ".join(f"{x:.2f}" for x in peak_all) + " (SC's two actuators each carry one wing).",
+        "3. *SC needs stroke actuators of higher bandwidth.*  In f_95 no: every stroke actuator here has 95 % of its "
+        f"motion's power below {f95:.1f} Hz, the wing beat.  In waveform, yes: in its worst stroke cycle SC's "
+        f"stroke needs harmonics up to the {sc_harmonic}{_th(sc_harmonic)} (amplitude >= 1 % of the fundamental), "
+        f"TI's up to the {ti_harmonic}{_th(ti_harmonic)}, so an SC stroke actuator must follow "
+        f"{25 * sc_harmonic:g} Hz content; and it changes its waveform every cycle.", "",
+        "How sure: the success rates carry their 95 % intervals; the power and bandwidth numbers are deterministic "
+        "but rest on the quasi-steady aerodynamics (no wake capture, which matters more for SC's asymmetric strokes), "
+        "the unprinted stroke inertia J_phi (it moves the peaks, not the means), the illustrative muscle springs "
+        "(joint power scales with them) and SC's fixed joint stiffness (chosen so both schemes hover on the same "
+        "stroke).  Both full-authority and SC were tuned with the same 12-point grid and score."])
+
+
+def _th(n: int) -> str:
+    return {1: "st", 2: "nd", 3: "rd"}.get(n if n < 20 else n % 10, "th")
 
 
 def _time(x) -> str:
@@ -174,4 +239,5 @@ def text(results: dict) -> str:
     return "\n".join(lines)
 
 
-__all__ = ["MANOEUVRES", "CONTROLLERS", "SEEDS", "actuator_power", "compare", "power_figure", "section", "text"]
+__all__ = ["MANOEUVRES", "CONTROLLERS", "SEEDS", "actuator_power", "compare", "power_figure", "section", "text",
+           "claims"]

@@ -257,9 +257,9 @@ def _full_authority(params: Params):
 
 
 def _split_cycle(params: Params):
-    from .split_cycle import split_cycle
+    from .split_cycle import split_cycle_controller
 
-    return split_cycle(params)
+    return split_cycle_controller(params)
 
 
 BUILT_IN = {"mahjoubi2012": mahjoubi2012, "full-authority": _full_authority, "split-cycle": _split_cycle}

@@ -111,20 +111,18 @@ def _bracketed_newton(f, lo, hi, xtol, iters: int = 100):
 
 
 def _periodic_hover(vm: VehicleModel, h, period, command: Command, wing_state, n: int, substeps: int,
-                    passes: int = 5, shape=None):
+                    passes: int = 5):
     """Periodic hovering at the origin under ``command``, ``n`` body steps ``h`` per stroke.
 
     The wing beat shakes the body at 25 Hz, so a body at rest at a stroke reversal would drift.
     Each pass runs one open-loop cycle and starts the next from where it ended, shifted so that the
     cycle means of position, world velocity and attitude are zero (the rates, being damped, settle
     by themselves).  Returns the state and what still drifts over the last cycle: the mean world
-    acceleration and the mean rates of (roll, pitch, yaw).  ``shape`` = (amplitudes, splits) gives the
-    wings their own fixed split-cycle strokes (a command with a stroke shape brings its own).
+    acceleration and the mean rates of (roll, pitch, yaw).
     """
     body = BodyState(jnp.zeros(3), jnp.zeros(3), jnp.array([1.0, 0.0, 0.0, 0.0]), jnp.zeros(3))
-    shape = (command.amplitude, command.split) if command.amplitude is not None else (shape or (None, None))
     state = VehicleState(body, wing_state[0] * jnp.ones(2), wing_state[1] * jnp.ones(2), command.k_rot,
-                         command.psi_0, command.beta, *shape)
+                         command.psi_0, command.beta, command.amplitude, command.split)
 
     def one_pass(state, _):
         end, smp = _open_loop(vm, state, command, h, n, substeps)
@@ -155,7 +153,7 @@ def _trim_command(x, split_cycle_k=None) -> Command:
     return Command(split_cycle_k * jnp.ones(2), jnp.zeros(2), beta, amplitude * jnp.ones(2), split * jnp.ones(2))
 
 
-def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period, shape=None, split_cycle=None, *,
+def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period, split_cycle=None, *,
                 wing_steps: int, max_cycles: int, n: int, substeps: int) -> dict:
     """The hover trim as one compiled solve: what :func:`hover_trim` checks and returns.
 
@@ -192,7 +190,7 @@ def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period
     sc_k = None if split_cycle is None else split_cycle[0]
 
     def hover(x):
-        state, drift = _periodic_hover(vm, h, period, _trim_command(x, sc_k), wing_state, n, substeps, shape=shape)
+        state, drift = _periodic_hover(vm, h, period, _trim_command(x, sc_k), wing_state, n, substeps)
         return state, drift[jnp.array([2, 0, 4])]
 
     def converged(x, dx):
@@ -231,12 +229,9 @@ def solve_trim(s: Setup, params: Params) -> Trim:
     c, num, sc = params.controller, params.numerics, params.split_cycle
     beta_max = math.radians(c.beta_max_deg)
     split_cycle = s.scheme == "split-cycle"
-    shape = None  # the tunable-impedance vehicle's wings on the configured split-cycle strokes
-    if not split_cycle and not params.stroke.sinusoidal:
-        shape = tuple(np.array(v) for v in zip(*params.stroke.wing_shapes()))
     out = jax.device_get(_solve_trim_jit(
         s.vehicle, params.weight, c.k_min, c.k_max, beta_max, num.periodic_tol, s.controller.dt / s.steps_per_tick,
-        s.samples * s.controller.dt, shape, (sc.k_rot, *s.stroke_limits[:2]) if split_cycle else None,
+        s.samples * s.controller.dt, (sc.k_rot, *s.stroke_limits[:2]) if split_cycle else None,
         wing_steps=s.samples * s.steps_per_tick * s.substeps, max_cycles=num.max_cycles,
         n=s.samples * s.steps_per_tick, substeps=s.substeps))
     lift_min, lift_max = out["lift_range"] / params.weight

@@ -131,6 +131,26 @@ def flight_title(scenario: dict) -> str:
     return ", ".join(parts) + (f" (as {PAPER_FIGURES[name]})" if same else "")
 
 
+def stroke_map_figure(ds, path: Path) -> Path:
+    """Mean lift, thrust and stroke power of one wing over (split cycle, amplitude)."""
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.2), layout="constrained")
+    for ax, name, label, cmap in zip(axes, ("mean_lift_per_weight", "mean_thrust_per_weight", "mean_stroke_power_per_weight"),
+                                     ("mean lift [weights]", "mean thrust [weights]", "mean stroke power [W/N]"),
+                                     ("viridis", "RdBu_r", "magma")):
+        z = ds[name].values
+        lim = np.nanmax(np.abs(z)) if cmap == "RdBu_r" else None
+        mesh = ax.pcolormesh(ds.amplitude.values, ds.split.values, z, shading="auto", cmap=cmap,
+                             vmin=-lim if lim else None, vmax=lim)
+        ax.contour(ds.amplitude.values, ds.split.values, ds.mean_lift_per_weight.values, levels=[0.5], colors="w",
+                   linewidths=1.0)
+        fig.colorbar(mesh, ax=ax, label=label)
+        ax.set_xlabel("stroke amplitude [deg]")
+        ax.set_ylabel("split cycle (downstroke fraction)")
+    fig.suptitle(f"One wing, joint fixed at k_rot = {ds.attrs['k_rot']:.3g} N m/rad, psi_0 = 0: "
+                 "the split-cycle stroke map (white: half the weight)")
+    return _save(fig, path, tight=False)
+
+
 def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
     """The eight panels (a-h) of the paper's Figs 13-17 from a trajectory.nc dataset (or a
     :class:`wingbeat.scenarios.Trajectory`: anything with ``ds[name]`` and ``ds.attrs``).
@@ -172,13 +192,23 @@ def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
         ax[3].set_ylabel("d  yaw, roll [deg]")
     ax[4].plot(t, beta, "C4")
     ax[4].set_ylabel("e  stroke bias beta [deg]")
-    ax[5].plot(t, k_rot[:, 0] * 1e3, "C0", label="left")
-    ax[5].plot(t, k_rot[:, 1] * 1e3, "C1--", label="right")
-    ax[5].set_ylabel("f  k_rot [1e-3 N m/rad]")
-    ax[6].plot(t, psi0[:, 0], "C0")
-    ax[6].set_ylabel("g  psi_0 left [deg]")
-    ax[7].plot(t, psi0[:, 1], "C1")
-    ax[7].set_ylabel("h  psi_0 right [deg]")
+    if "amplitude_deg" in ds:  # the split-cycle vehicle: its joints are fixed, its strokes change shape
+        amplitude, split = np.asarray(ds["amplitude_deg"]), np.asarray(ds["split"])
+        ax[5].plot(t, amplitude[:, 0], "C0", label="left")
+        ax[5].plot(t, amplitude[:, 1], "C1--", label="right")
+        ax[5].set_ylabel("f  stroke amplitude [deg]")
+        ax[6].plot(t, split[:, 0], "C0")
+        ax[6].set_ylabel("g  split cycle left [1]")
+        ax[7].plot(t, split[:, 1], "C1")
+        ax[7].set_ylabel("h  split cycle right [1]")
+    else:
+        ax[5].plot(t, k_rot[:, 0] * 1e3, "C0", label="left")
+        ax[5].plot(t, k_rot[:, 1] * 1e3, "C1--", label="right")
+        ax[5].set_ylabel("f  k_rot [1e-3 N m/rad]")
+        ax[6].plot(t, psi0[:, 0], "C0")
+        ax[6].set_ylabel("g  psi_0 left [deg]")
+        ax[7].plot(t, psi0[:, 1], "C1")
+        ax[7].set_ylabel("h  psi_0 right [deg]")
     for a in ax:
         a.grid(alpha=0.3)
         if a.get_legend_handles_labels()[0]:

@@ -18,8 +18,8 @@ constants are the illustrative ones of ``[joint]`` (the paper gives none), so th
 with that choice.
 
 **Bandwidth.**  f_95: the frequency below which 95 % of the power of an actuator's motion about its
-mean lies, from its spectrum over whole stroke cycles; and the highest stroke harmonic whose
-amplitude is at least 1 % of the fundamental's.
+mean lies, from its spectrum over the flight; and the highest stroke harmonic whose amplitude is at
+least 1 % of the fundamental's in any one stroke cycle.
 
 Flights are sampled after the fact (:func:`flight_samples`): each control tick's wing pitch is
 integrated again from the recorded state with the same RK4 substeps and the same exact actuator
@@ -102,6 +102,7 @@ class Samples(NamedTuple):
 
     t: np.ndarray
     phi: np.ndarray           # (..., 2) stroke angle [rad]
+    waveform: np.ndarray      # (..., 2) (phi - beta) / amplitude: the stroke's shape, without bias and amplitude
     psi: np.ndarray           # (..., 2) pitch [rad]
     stroke_power: np.ndarray  # (..., 2) tau_stroke phi' per wing [W]
     muscles: np.ndarray       # (..., 2, 2) each wing's two muscles' power [W]
@@ -130,7 +131,9 @@ def _tick_samples(vm: VehicleModel, arms: StrokeArms, joint, n: int, h, t0, star
             p0_dot = vm.psi0_rate * (cmd.psi_0[w] - p0)
             muscles = jnp.stack(muscle_power(joint, k, p0, k_dot, p0_dot, psi))
             x_c, x_d = activations_for(joint, k, p0)
-            out.append((phi, psi, stroke_power(vm.wing, arms, psi, psi_dot, phi_dot, phi_ddot, thrust)[0], muscles,
+            amplitude = (act.amplitude[w] if act.amplitude is not None else
+                         vm.wing.phi_0 if vm.strokes is None else vm.strokes[w][0])
+            out.append((phi, (phi - act.beta) / amplitude, psi, stroke_power(vm.wing, arms, psi, psi_dot, phi_dot, phi_ddot, thrust)[0], muscles,
                         jnp.stack([x_c + x_d, x_c - x_d])))
         sample = tuple(jnp.stack(parts) for parts in zip(*out))  # wing first
         _, k2 = at(sigma + 0.5 * h, _axpy(0.5 * h, k1, pitch))
@@ -177,12 +180,15 @@ def f95(signal, dt: float, fraction: float = 0.95) -> float:
 
 
 def highest_harmonic(signal, samples_per_cycle: int, threshold: float = 0.01) -> int:
-    """The highest harmonic of the stroke whose amplitude is at least ``threshold`` of the fundamental's,
-    over whole cycles of ``signal``."""
+    """The highest harmonic of the stroke that any one whole cycle of ``signal`` needs: the highest
+    whose amplitude is at least ``threshold`` of that cycle's fundamental.  Pass the waveform
+    ((phi - beta) / amplitude, ``Samples.waveform``): the slowly changing bias and amplitude are not
+    the shape, and within one cycle they would leak into every harmonic."""
     cycles = len(signal) // samples_per_cycle
-    x = np.asarray(signal[: cycles * samples_per_cycle], float)
-    amplitude = np.abs(np.fft.rfft(x - x.mean()))[::cycles][1:]  # the bins of the harmonics 1, 2, ...
-    return int(np.flatnonzero(amplitude >= threshold * amplitude[0])[-1] + 1) if amplitude[0] > 0 else 0
+    x = np.asarray(signal[: cycles * samples_per_cycle], float).reshape(cycles, samples_per_cycle)
+    amplitude = np.abs(np.fft.rfft(x, axis=1))[:, 1:]  # harmonics 1, 2, ... of each cycle
+    needed = amplitude >= threshold * amplitude[:, :1]
+    return int(max((np.flatnonzero(row)[-1] + 1 for row, a in zip(needed, amplitude) if a[0] > 0), default=0))
 
 
 __all__ = ["StrokeArms", "stroke_arms", "aero_stroke_moment", "stroke_power", "CyclePower", "cycle_power",

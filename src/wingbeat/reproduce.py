@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from . import __version__, authority_report, wind_report
+from . import __version__, authority_report, comparison, wind_report
 from .calibrate import CONDITIONS, calibrate_section4
 from .forcemap import force_map, point_forces, stroke_history
 from .params import load_params, with_overrides
@@ -295,9 +295,10 @@ def run(out: Path, log=print) -> Path:
     sensitivity = sensitivity_section(out, log)
     authority = authority_report.section(out, log)
     moving_air = wind_report.section(out, log)
+    ti_sc = comparison.section(out, log)
     text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile, loo=loo,
                          flights=flights, noise=noise, sensitivity=sensitivity, authority=authority,
-                         moving_air=moving_air, seconds=time.perf_counter() - t0)
+                         moving_air=moving_air, ti_sc=ti_sc, seconds=time.perf_counter() - t0)
     write_text(text, out / "report.md")
     log(f"wrote {out / 'report.md'}")
     return out / "report.md"
@@ -365,6 +366,18 @@ Files: `authority/authority.json` (Jacobian, SVD), `authority/attainable.png` (t
 
 {moving_air}
 
+## TI against SC: the paper's central claim (issue 14)
+
+The paper's TI controller, the full-authority TI controller and a split-cycle (SC) controller (passive
+joints, a stroke actuator per wing, `--controller split-cycle`) on the same vehicle, aerodynamics and
+manoeuvres, full model.  Power is per newton of body weight; TI's one stroke actuator drives both wings.
+
+{ti_sc}
+
+Files: `comparison/summary.json` (every number here, and the power per stroke cycle), `comparison/power.png`
+(stroke power over the target seek), `comparison/stroke_map.nc` and `.png` (one wing over split and
+amplitude).  Method and caveats: docs/reproduction.md, section 12.
+
 ## Files
 
 - `fig06_stroke.png`, `fig07_stiffness.png`, `fig08_setpoint.png`: one periodic stroke cycle (Figs 6-8).
@@ -375,6 +388,7 @@ Files: `authority/authority.json` (Jacobian, SVD), `authority/attainable.png` (t
 - `sensitivity/`: `results.nc` (one record per variant), `table.md`, `tornado.png`, and the chunks.
 - `authority/`: the control-authority Jacobian, the attainable wrench and the controllers' acceptance numbers.
 - `wind-study/`: the gust studies of the moving-air section, one folder per experiment, aerodynamics and controller.
+- `comparison/`: TI against SC: the numbers, the power figure and the split-cycle stroke map.
 
 Generated in {seconds:.0f} s.
 """

@@ -274,6 +274,9 @@ class Trajectory:
     def __getitem__(self, name: str) -> np.ndarray:
         return self.variables[name][1] if name in self.variables else self.coords[name][0]
 
+    def __contains__(self, name: str) -> bool:
+        return name in self.variables or name in self.coords
+
     def dataset(self) -> xr.Dataset:
         import xarray as xr
 
@@ -308,6 +311,15 @@ def trajectory(setup: Setup, params: Params, scenario: Scenario, rec: Record, co
         "crash": (("time",), rec.crash.astype("i1"), "1", "0 flying, 1 tilted, 2 diverged"),
         **_diagnostic_variables(rec, controller),
     }
+    if rec.psi is not None:
+        v["psi_deg"] = (("time", "wing"), deg(rec.psi), "deg", "wing pitch angle at the tick (Eq 29)")
+    if rec.amplitude is not None:  # the split-cycle vehicle: each wing's stroke shape
+        v.update({
+            "amplitude_deg": (("time", "wing"), deg(rec.amplitude), "deg", "stroke amplitude after its actuator lag"),
+            "split": (("time", "wing"), rec.split, "1", "split cycle (the downstroke's fraction) after its lag"),
+            "command_amplitude_deg": (("time", "wing"), deg(rec.command_amplitude), "deg", "commanded stroke amplitude"),
+            "command_split": (("time", "wing"), rec.command_split, "1", "commanded split cycle"),
+        })
     coords = {"time": (t, {"units": "s"}), "axis": (np.array(xyz), {}), "angle": (np.array(ang), {}),
               "wing": (np.array(side), {})}
     attrs = {"scenario": scenario.model_dump_json(), "parameters": params.model_dump_json(),

@@ -111,7 +111,7 @@ class SplitCycle(FullAuthority):
 GAINS = FullAuthorityGains(roll_wn=18.0, roll_zeta=0.8, lat_wn=0.8)
 
 
-def split_cycle(params: Params, gains: FullAuthorityGains | None = None) -> SplitCycle:
+def split_cycle_controller(params: Params, gains: FullAuthorityGains | None = None) -> SplitCycle:
     """The SC controller for these parameters (the factory ``--controller split-cycle`` calls)."""
     from .api import flight_setup
     from .controller import samples_per_cycle
@@ -153,7 +153,7 @@ def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | No
     dt = 1.0 / params.controller.rate_hz
     results = []
     for values in itertools.product(*grid.values()):
-        controller = split_cycle(params, base._replace(**dict(zip(grid, values))))
+        controller = split_cycle_controller(params, base._replace(**dict(zip(grid, values))))
         seek = seek_scores(fly_batch(s, scenarios, controller=controller), targets, dt)
         roll = roll_scores(hover_roll(params, controller), dt)
         score = tuning_score(seek, roll)
@@ -166,7 +166,7 @@ def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | No
     return base._replace(**best[1]), results
 
 
-__all__ = ["INPUTS", "INPUT_UNITS", "SplitCycle", "split_cycle", "wrench", "jacobian", "trim_inputs", "with_stroke",
+__all__ = ["INPUTS", "INPUT_UNITS", "SplitCycle", "split_cycle_controller", "wrench", "jacobian", "trim_inputs", "with_stroke",
            "tune", "TUNING_GRID"]
 
 

@@ -172,12 +172,12 @@ def _scenario(config: StudyConfig, table, i: int):
 
 
 @lru_cache(maxsize=4)
-def _setup(preset: str, config_toml: str, sets: tuple[str, ...]):
+def _setup(preset: str, config_toml: str, sets: tuple[str, ...], scheme: str = "tunable-impedance"):
     """Parameters and the trimmed flight setup, once per process (the trim is cached on disk: flight.hover_trim)."""
     from .flight import setup
 
     params = load_params(preset, None, list(sets), config_text=config_toml)
-    return params, setup(params)
+    return params, setup(params, scheme=scheme)
 
 
 FAULT_ONCE = "WINGBEAT_TEST_KILL_WORKER_ONCE"  # a marker path: the first chunk to see it kills its process
@@ -196,14 +196,17 @@ def run_chunk(config_json: str, chunk: int, keep_trajectories: bool = False) -> 
         os._exit(1)
     from .controller import make_controller
 
+    from .api import scheme_of
+
     config = StudyConfig.model_validate_json(config_json)
-    params, s = _setup(config.preset, config.config_toml, config.sets)
+    params = load_params(config.preset, None, list(config.sets), config_text=config.config_toml)
+    controller = make_controller(config.controller, params)
+    _, s = _setup(config.preset, config.config_toml, config.sets, scheme_of(controller))  # the vehicle it flies
     table = flight_table(config)
     first = chunk * config.chunk_size
     index = np.arange(first, min(first + config.chunk_size, config.flights))
     padded = np.resize(index, config.chunk_size)  # one compiled shape for every chunk
     scenarios = [_scenario(config, table, int(i)) for i in padded]
-    controller = make_controller(config.controller, params)
     rec = fly_batch(s, scenarios, split=False, controller=controller)  # one device: a split batch can differ in the last bit
     out = {k: [] for k in ("final_error_m", "arrival_time_s", "max_abs_roll_deg", "max_abs_pitch_deg", "crashed")}
     if config.kind == "wind":

@@ -1,9 +1,11 @@
 """The two-winged vehicle: wing forces and lever arms in the body frame (Section 5, Eqs 34-35).
 
 Both wings share the stroke phi = phi_0 cos(omega t) + beta (Eq 37); each has its own pitch state
-(psi, psi') obeying Eq 29 with its own joint (k_rot, psi_0).  A vehicle whose state carries a stroke
-shape (``VehicleState.amplitude`` and ``split``) gives each wing its own split-cycle waveform
-instead (``wing.split_phase``), with its amplitude and split behind first-order lags like the joints.  The commanded joint settings and
+(psi, psi') obeying Eq 29 with its own joint (k_rot, psi_0).  Each wing gets its own split-cycle
+waveform (``wing.split_phase``) instead when the parameters configure one (``VehicleModel.strokes``,
+fixed, shared by every flight of a batch) or when the state carries a commanded stroke shape
+(``VehicleState.amplitude`` and ``split``, per flight, behind first-order lags like the joints: the
+split-cycle vehicle).  The commanded joint settings and
 stroke bias reach the vehicle through first-order "filter/actuator" lags (Fig 12), which are part
 of the continuous state.  Geometry (docs/conventions.md, "Wing geometry"): phi > 0 sweeps a wing
 forwards; the left wing is on +y.  As in the paper (Section 3) the aerodynamics sees only the
@@ -45,6 +47,7 @@ class VehicleModel(NamedTuple):
     psi0_rate: float
     span: SpanRule | None = None  # the blade-element stations when aero.body_relative, else None
     stroke_rate: float = 40.0  # crossover of the stroke shape's lags (amplitude, split) [rad/s]
+    strokes: tuple | None = None  # configured per-wing strokes ((amplitude, split) left, right); None: Eq 22's
 
 
 def vehicle_model(params: Params) -> VehicleModel:
@@ -52,9 +55,10 @@ def vehicle_model(params: Params) -> VehicleModel:
     span = None
     if params.aero.body_relative:
         span = span_rule(Planform.from_wing(params.wing), params.numerics.span_nodes)._replace(radius=params.wing.R_W)
+    strokes = None if params.stroke.sinusoidal else params.stroke.wing_shapes()
     return VehicleModel(wing_model(params), body_model(params), b.H_0, b.U_0, b.W_body / 2,
                         b.R_0 - b.W_body / 2, c.beta_crossover, c.k_crossover, c.psi0_crossover, span,
-                        params.split_cycle.crossover)
+                        params.split_cycle.crossover, strokes)
 
 
 class VehicleState(NamedTuple):
@@ -152,17 +156,24 @@ class Actuators(NamedTuple):
 
 def wing_strokes(model: VehicleModel, t, act: Actuators):
     """(phi, phi') of each wing at time t: the shared phi_0 cos(omega t) + beta (Eqs 22, 37), or each
-    wing's split-cycle waveform with its lagged amplitude and split, their rates included in phi'."""
+    wing's split-cycle waveform, configured or (with its lagged amplitude and split, their rates
+    included in phi') commanded."""
     w = model.wing
-    if act.amplitude is None:
+    if act.amplitude is None and model.strokes is None:
         phi = w.phi_0 * jnp.cos(w.omega * t) + act.beta  # Eq 37
         phi_dot = -w.phi_0 * w.omega * jnp.sin(w.omega * t) + act.beta_dot
         return ((phi, phi_dot),) * 2
+    shapes = model.strokes if act.amplitude is None else zip(act.amplitude, act.split)
     out = []
-    for a, tau, a_dot, tau_dot in zip(act.amplitude, act.split, act.amplitude_dot, act.split_dot):
+    held = act.amplitude_dot is None  # the shape held: no rates of amplitude and split to add
+    for i, (a, tau) in enumerate(shapes):
         theta, rate, d_split = split_phase(w.omega * t, tau)
         cos, sin = jnp.cos(theta), jnp.sin(theta)
-        out.append((a * cos + act.beta, a_dot * cos - a * sin * (w.omega * rate + d_split * tau_dot) + act.beta_dot))
+        if held:
+            out.append((a * cos + act.beta, -a * sin * (w.omega * rate) + act.beta_dot))
+        else:
+            phase_rate = w.omega * rate + d_split * act.split_dot[i]
+            out.append((a * cos + act.beta, act.amplitude_dot[i] * cos - a * sin * phase_rate + act.beta_dot))
     return tuple(out)
 
 
@@ -196,7 +207,7 @@ def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators, air: AirMoti
     """
     w = model.wing
     strokes = wing_strokes(model, t, act)
-    shared = act.amplitude is None  # one phi for both wings: its sine and cosine once
+    shared = act.amplitude is None and model.strokes is None  # one phi for both wings: its sine and cosine once
     trig = [(jnp.sin(phi), jnp.cos(phi)) for phi, _ in (strokes[:1] if shared else strokes)] * (2 if shared else 1)
     force, torque, rates = [0.0] * 3, [0.0] * 3, []
     for side, (psi, psi_dot), k_rot, psi_0, (_, phi_dot), (sin_phi, cos_phi) in zip(
@@ -244,33 +255,30 @@ def derivative(model: VehicleModel, t, s: Flat, cmd: Command, ext_force, ext_tor
     """d/dt of the whole vehicle: actuator lags, both pitch ODEs (Eq 29) and the body (Eqs 32-33)."""
     beta_dot = model.beta_rate * (cmd.beta - s.beta)
     sides = (s.left, s.right)
-    shape = _shape_rates(model, sides, cmd)
-    act = Actuators((s.left.k_rot, s.right.k_rot), (s.left.psi_0, s.right.psi_0), s.beta, beta_dot,
-                    *(None, None, None, None) if shape is None else shape)
+    shape = _stroke_shape(model, sides, cmd, lambda x, target, rate: x)  # now
+    act = Actuators((s.left.k_rot, s.right.k_rot), (s.left.psi_0, s.right.psi_0), s.beta, beta_dot, *shape)
     wind_b = body_wind(wind, t, s[:4])
     pitch, wrench = pitch_and_wrench(model, t, _pitch(s), act, air_motion(s[:4], wind_b))
     p_dot, v_dot, q_dot, om_dot = _body_derivative(model, s[:4], wrench, ext_force, ext_torque, wind_b)
+    held = (None, None) if shape[0] is None else (0.0, 0.0)  # no shape, or one held
     lags = [Wing(*rate, model.k_rate * (cmd.k_rot[i] - wing.k_rot), model.psi0_rate * (cmd.psi_0[i] - wing.psi_0),
-                 *(None, None) if shape is None else (shape[2][i], shape[3][i]))
+                 *(held if shape[2] is None else (shape[2][i], shape[3][i])))
             for i, (rate, wing) in enumerate(zip(pitch, sides))]
     return Flat(p_dot, v_dot, q_dot, om_dot, lags[0], lags[1], beta_dot)
 
 
-def shape_targets(sides, cmd: Command):
-    """The commanded (amplitude, split) of each wing; a command without them holds the shape as it is."""
-    held = cmd.amplitude is None
-    return (tuple(w.amplitude if held else cmd.amplitude[i] for i, w in enumerate(sides)),
-            tuple(w.split if held else cmd.split[i] for i, w in enumerate(sides)))
-
-
-def _shape_rates(model: VehicleModel, sides, cmd: Command):
-    """(amplitude, split, their rates) of the lagged stroke shape, or None for the shared sinusoid."""
+def _stroke_shape(model: VehicleModel, sides, cmd: Command, toward):
+    """The stroke-shape fields of :class:`Actuators` (amplitude, split and their rates), each a pair:
+    all None without a shape state, the rates None when the command holds the shape.  ``toward(x,
+    target, rate)`` is a lagged value at the instant wanted."""
     if sides[0].amplitude is None:
-        return None
-    amp, split = shape_targets(sides, cmd)
-    return (tuple(w.amplitude for w in sides), tuple(w.split for w in sides),
-            tuple(model.stroke_rate * (a - w.amplitude) for a, w in zip(amp, sides)),
-            tuple(model.stroke_rate * (c - w.split) for c, w in zip(split, sides)))
+        return (None,) * 4
+    if cmd.amplitude is None:
+        return tuple(w.amplitude for w in sides), tuple(w.split for w in sides), None, None
+    amp = tuple(toward(w.amplitude, cmd.amplitude[i], model.stroke_rate) for i, w in enumerate(sides))
+    split = tuple(toward(w.split, cmd.split[i], model.stroke_rate) for i, w in enumerate(sides))
+    return (amp, split, tuple(model.stroke_rate * (cmd.amplitude[i] - x) for i, x in enumerate(amp)),
+            tuple(model.stroke_rate * (cmd.split[i] - x) for i, x in enumerate(split)))
 
 
 def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma) -> Actuators:
@@ -281,13 +289,7 @@ def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma) -> Actuators:
         return target + (x - target) * jnp.exp(-rate * sigma)
 
     b = toward(beta, cmd.beta, model.beta_rate)
-    shape = (None,) * 4
-    if sides[0].amplitude is not None:  # each wing its own split-cycle stroke
-        amp_target, split_target = shape_targets(sides, cmd)
-        amp = tuple(toward(w.amplitude, a, model.stroke_rate) for w, a in zip(sides, amp_target))
-        split = tuple(toward(w.split, c, model.stroke_rate) for w, c in zip(sides, split_target))
-        shape = (amp, split, tuple(model.stroke_rate * (a - x) for a, x in zip(amp_target, amp)),
-                 tuple(model.stroke_rate * (c - x) for c, x in zip(split_target, split)))
+    shape = _stroke_shape(model, sides, cmd, toward)
     return Actuators(tuple(toward(w.k_rot, cmd.k_rot[i], model.k_rate) for i, w in enumerate(sides)),
                      tuple(toward(w.psi_0, cmd.psi_0[i], model.psi0_rate) for i, w in enumerate(sides)),
                      b, model.beta_rate * (cmd.beta - b), *shape)
