@@ -97,32 +97,35 @@ def force_map(params: Params, k_rot, psi0_deg, chunk_rows: int = 8, progress: bo
     data = {name: np.concatenate(v)[: len(k_rot)] for name, v in fields.items()}
     w = params.weight
     dims = ("k_rot", "psi0")
-    ds = xr.Dataset(
-        {
-            "mean_lift_per_weight": (dims, data["mean_lift"] / w,
-                                     {"long_name": "cycle-mean lift per wing", "units": "body weights (m_body g)"}),
-            "mean_thrust_per_weight": (dims, data["mean_thrust"] / w,
-                                       {"long_name": "cycle-mean thrust per wing (+ along increasing stroke angle)",
-                                        "units": "body weights (m_body g)"}),
-            "psi_min": (dims, np.degrees(data["psi_min"]), {"units": "deg"}),
-            "psi_max": (dims, np.degrees(data["psi_max"]), {"units": "deg"}),
-            "periodicity_residual": (dims, data["residual"], {"units": "rad"}),
-            "cycles": (dims, data["cycles"].astype(np.int32), {"long_name": "stroke cycles run"}),
-        },
+    return xr.Dataset(
+        _periodic_variables(data, dims, w),
         coords={
             "k_rot": ("k_rot", k_rot, {"long_name": "joint stiffness", "units": "N m/rad"}),
             "psi0": ("psi0", psi0_deg, {"long_name": "joint set point", "units": "deg"}),
         },
-        attrs={
-            "title": "wingbeat force map (Mahjoubi & Byl 2012, Figs 9-10)",
-            "wingbeat_version": __version__,
-            "parameters": params.model_dump_json(),
-            "body_weight_N": w,
-            "periodic_tol_rad": params.numerics.periodic_tol,
-            "steps_per_cycle": num["steps"],
-        },
+        attrs=_attrs(params, num, "wingbeat force map (Mahjoubi & Byl 2012, Figs 9-10)"),
     )
-    return ds
+
+
+def _periodic_variables(data: dict, dims: tuple, w: float) -> dict:
+    """The variables both maps share: cycle means per weight, pitch extremes, periodicity."""
+    return {
+        "mean_lift_per_weight": (dims, data["mean_lift"] / w,
+                                 {"long_name": "cycle-mean lift per wing", "units": "body weights (m_body g)"}),
+        "mean_thrust_per_weight": (dims, data["mean_thrust"] / w,
+                                   {"long_name": "cycle-mean thrust per wing (+ along increasing stroke angle)",
+                                    "units": "body weights (m_body g)"}),
+        "psi_min": (dims, np.degrees(data["psi_min"]), {"units": "deg"}),
+        "psi_max": (dims, np.degrees(data["psi_max"]), {"units": "deg"}),
+        "periodicity_residual": (dims, data["residual"], {"units": "rad"}),
+        "cycles": (dims, data["cycles"].astype(np.int32), {"long_name": "stroke cycles run"}),
+    }
+
+
+def _attrs(params: Params, num: dict, title: str, **extra) -> dict:
+    return {"title": title, "wingbeat_version": __version__, "parameters": params.model_dump_json(), **extra,
+            "body_weight_N": params.weight, "periodic_tol_rad": params.numerics.periodic_tol,
+            "steps_per_cycle": num["steps"]}
 
 
 def stroke_map(params: Params, split, amplitude_deg, k_rot: float, psi0_deg: float = 0.0, chunk_rows: int = 4,
@@ -166,36 +169,21 @@ def stroke_map(params: Params, split, amplitude_deg, k_rot: float, psi0_deg: flo
     data = {name: np.concatenate(v)[: len(split)] for name, v in fields.items()}
     w = params.weight
     dims = ("split", "amplitude")
-    per_weight = {"units": "body weights (m_body g)"}
     watts = {"units": "W/N (per newton of body weight)"}
     return xr.Dataset(
         {
-            "mean_lift_per_weight": (dims, data["mean_lift"] / w, {"long_name": "cycle-mean lift per wing", **per_weight}),
-            "mean_thrust_per_weight": (dims, data["mean_thrust"] / w, {
-                "long_name": "cycle-mean thrust per wing (+ along increasing stroke angle)", **per_weight}),
+            **_periodic_variables(data, dims, w),
             "mean_stroke_power_per_weight": (dims, data["power"][..., 0] / w, {"long_name": "mean stroke power", **watts}),
             "positive_stroke_power_per_weight": (dims, data["power"][..., 1] / w,
                                                  {"long_name": "mean positive stroke power (no regeneration)", **watts}),
             "peak_stroke_power_per_weight": (dims, data["power"][..., 2] / w, {"long_name": "peak stroke power", **watts}),
-            "psi_min": (dims, np.degrees(data["psi_min"]), {"units": "deg"}),
-            "psi_max": (dims, np.degrees(data["psi_max"]), {"units": "deg"}),
-            "periodicity_residual": (dims, data["residual"], {"units": "rad"}),
-            "cycles": (dims, data["cycles"].astype(np.int32), {"long_name": "stroke cycles run"}),
         },
         coords={
             "split": ("split", split, {"long_name": "split cycle: the downstroke's fraction of the period", "units": "1"}),
             "amplitude": ("amplitude", amplitude_deg, {"long_name": "stroke amplitude", "units": "deg"}),
         },
-        attrs={
-            "title": "wingbeat split-cycle stroke map (forces and stroke power of one wing)",
-            "wingbeat_version": __version__,
-            "parameters": params.model_dump_json(),
-            "k_rot": k_rot,
-            "psi0_deg": psi0_deg,
-            "body_weight_N": w,
-            "periodic_tol_rad": params.numerics.periodic_tol,
-            "steps_per_cycle": num["steps"],
-        },
+        attrs=_attrs(params, num, "wingbeat split-cycle stroke map (forces and stroke power of one wing)",
+                     k_rot=k_rot, psi0_deg=psi0_deg),
     )
 
 
