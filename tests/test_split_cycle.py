@@ -249,6 +249,9 @@ def test_power_samples_are_the_flights_own(sc_flights):
     (["forcemap", "--split-cycle", "0.3:0.7:3", "--amplitude-deg", "30:95:2", "--out", "x.nc"], "--amplitude-deg"),
     (["forcemap", "--split-cycle", "0.3:0.7:3", "--amplitude-deg", "0:60:2", "--out", "x.nc"], "--amplitude-deg"),
     (["forcemap", "--split-cycle", "0.3:0.7:3", "--out", "x.nc"], "--amplitude-deg"),
+    (["forcemap", "--split-cycle", "0.3:0.7:3", "--amplitude-deg", "30:60:2", "--log-k", "--out", "x.nc"], "--log-k"),
+    (["fly", "hover-takeoff", "--controller", "split-cycle", "--set", "stroke.split_cycle=0.45", "--out", "x.nc"],
+     "stroke.split_cycle"),
 ])
 def test_bad_stroke_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, args, field):
     monkeypatch.chdir(tmp_path)
@@ -256,3 +259,16 @@ def test_bad_stroke_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, 
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and field in err and "Traceback" not in err
     assert not (tmp_path / "x.nc").exists()
+
+
+def test_flight_title_names_the_controller_and_the_stroke():
+    from wingbeat.plots import flight_title
+    from wingbeat.scenario_config import make_scenario
+
+    seek = make_scenario(name="target-seek").model_dump(mode="json")
+    stroke = PARAMS.stroke.model_dump()
+    assert flight_title(seek, "mahjoubi2012", stroke).endswith("(as Figs 15-16)")
+    sc = flight_title(seek, "split-cycle", stroke)
+    assert "controller split-cycle" in sc and "(as" not in sc
+    shaped = flight_title(seek, "mahjoubi2012", {**stroke, "split_cycle": 0.55})
+    assert "stroke split 0.55" in shaped and "(as" not in shaped

@@ -94,6 +94,8 @@ def forcemap(
     """Cycle-averaged lift and thrust over a (k_rot, psi_0) grid (Figs 9-10), or over (split cycle,
     amplitude) at a fixed joint with --split-cycle and --amplitude-deg, written as netCDF."""
     if split_cycle is not None or amplitude_deg is not None:
+        if log_k:
+            raise InputError("--log-k: spaces a --k-rot range; with --split-cycle the joint is one stiffness")
         return _stroke_map(out, k_rot, psi0, split_cycle, amplitude_deg, preset, config, set_)
     import numpy as np
 
@@ -187,7 +189,7 @@ def plot_forcemap(
     if not missing and set(ds.dims) == {"split", "amplitude"}:  # forcemap --split-cycle
         from .plots import stroke_map_figure
 
-        typer.echo(f"wrote {stroke_map_figure(ds, (out or file.parent) / 'stroke_map.png')}")
+        typer.echo(f"wrote {stroke_map_figure(ds, (out or file.parent) / (file.stem + '.png'))}")
         return
     if missing or set(ds.dims) != {"k_rot", "psi0"}:
         raise InputError(f"FILE: {str(file)!r} is not a wingbeat force map (needs dims k_rot, psi0, or split, amplitude)")

@@ -36,7 +36,8 @@ def actuator_power(setup, params: Params, rec) -> dict:
     """Stroke and joint actuator power and bandwidth of one flight (a ``plant.Record``), in W per N of weight.
 
     TI's one stroke actuator drives both wings (its power is the two wings' sum); SC has one per
-    wing.  Mean positive power counts no regeneration; the peak is the largest of any one actuator."""
+    wing.  Mean positive power counts no regeneration; the peak is the largest of any one actuator.
+    The ``*_per_wing`` lists give each wing's share (left, right), what it takes of its actuator."""
     from .power import f95, flight_samples, highest_harmonic
 
     samples = flight_samples(setup, params, rec)
@@ -44,14 +45,14 @@ def actuator_power(setup, params: Params, rec) -> dict:
     per_cycle = setup.samples * n
     w = params.weight
     shared = rec.amplitude is None  # the TI vehicle: one stroke actuator
-    stroke = samples.stroke_power.reshape(ticks * n, 2)
-    stroke = stroke.sum(axis=1, keepdims=True) if shared else stroke
+    per_wing = samples.stroke_power.reshape(ticks * n, 2)
+    stroke = per_wing.sum(axis=1, keepdims=True) if shared else per_wing
     phi = samples.phi.reshape(ticks * n, 2)[:, :1 if shared else 2]
     shape = samples.waveform.reshape(ticks * n, 2)[:, :1 if shared else 2]
     muscles = samples.muscles.reshape(ticks * n, 4)
     x = samples.x.reshape(ticks * n, 4)
     dt = setup.controller.dt / n
-    joints = bool(np.any(muscles != 0.0))
+    joints = shared  # TI: two muscles per joint; SC: passive joints
     whole = ticks // setup.samples * per_cycle  # the samples of whole stroke cycles
 
     def cycles(a):
@@ -70,6 +71,10 @@ def actuator_power(setup, params: Params, rec) -> dict:
         "stroke_highest_harmonic": max(highest_harmonic(shape[:, i], per_cycle) for i in range(phi.shape[1])),
         "joint_f95_hz": max(f95(x[:, i], dt) for i in range(4)) if joints else 0.0,
         "stroke_actuators": phi.shape[1], "joint_actuators": 4 if joints else 0,
+        "stroke_mean_per_wing_W_per_N": (per_wing.mean(axis=0) / w).tolist(),
+        "stroke_positive_per_wing_W_per_N": (np.maximum(per_wing, 0.0).mean(axis=0) / w).tolist(),
+        "stroke_absolute_per_wing_W_per_N": (np.abs(per_wing).mean(axis=0) / w).tolist(),
+        "stroke_peak_per_wing_W_per_N": (per_wing.max(axis=0) / w).tolist(),
         "cycle_power_W_per_N": (cycles(stroke).mean(axis=1).sum(axis=1) / w).tolist(),
         "cycle_peak_W_per_N": (cycles(stroke).max(axis=(1, 2)) / w).tolist(),
         "cycle_joint_W_per_N": (np.abs(cycles(muscles)).mean(axis=1).sum(axis=1) / w).tolist(),
@@ -154,10 +159,10 @@ def section(out: Path, log=print) -> str:
     results = compare(params, log)
     write_json(results, folder / "summary.json")
     power_figure(results, 1.0 / params.stroke.frequency_hz, folder / "power.png")
-    return text(results) + "\n\n" + claims(results, ds)
+    return text(results) + "\n\n" + claims(results, ds, params.stroke.frequency_hz)
 
 
-def claims(results: dict, ds) -> str:
+def claims(results: dict, ds, frequency_hz: float) -> str:
     """The paper's three claims, each against the numbers above (docs/reproduction.md, "TI against SC")."""
     sc = results["split-cycle"]["manoeuvres"]
     ti = {n: results[n]["manoeuvres"] for n in results if results[n]["scheme"] == "tunable-impedance"}
@@ -184,7 +189,7 @@ def claims(results: dict, ds) -> str:
         "1. *SC needs one stroke actuator per wing, TI one for both.*  True by construction: SC flies on two stroke "
         "actuators, TI on one.  But TI needs what the paper does not count: two muscles per wing joint, four in all.  "
         f"They are small actuators: at most {100 * joint_share:.2f} % of the stroke actuator's positive power, and "
-        f"slow (f_95 at most {joint_f95:.1f} Hz, against the 25 Hz stroke).",
+        f"slow (f_95 at most {joint_f95:.1f} Hz, against the {frequency_hz:g} Hz stroke).",
         "2. *SC changes the stroke's shape, which costs stroke power.*  "
         + ("Holds, but by little: " if min(power) > 0 else "Not clearly: ")
         + "SC's mean positive stroke power against the cheaper TI controller is "
@@ -195,10 +200,10 @@ def claims(results: dict, ds) -> str:
         "actuator: SC/TI = " + ", ".join(f"{x:.2f}" for x in peak_one) + "; of all stroke actuators together: "
         + ", ".join(f"{x:.2f}" for x in peak_all) + " (SC's two actuators each carry one wing).",
         "3. *SC needs stroke actuators of higher bandwidth.*  In f_95 no: every stroke actuator here has 95 % of its "
-        f"motion's power below {f95:.1f} Hz, the wing beat.  In waveform, yes: in its worst stroke cycle SC's "
+        f"motion's power at or below the {frequency_hz:g} Hz wing beat (f_95 at most {f95:.1f} Hz, the spectrum's bin there).  In waveform, yes: in its worst stroke cycle SC's "
         f"stroke needs harmonics up to the {sc_harmonic}{_th(sc_harmonic)} (amplitude >= 1 % of the fundamental), "
         f"TI's up to the {ti_harmonic}{_th(ti_harmonic)}, so an SC stroke actuator must follow "
-        f"{25 * sc_harmonic:g} Hz content; and it changes its waveform every cycle.", "",
+        f"{frequency_hz * sc_harmonic:g} Hz content; and it changes its waveform every cycle.", "",
         "How sure: the success rates carry their 95 % intervals; the power and bandwidth numbers are deterministic "
         "but rest on the quasi-steady aerodynamics (no wake capture, which matters more for SC's asymmetric strokes), "
         "the unprinted stroke inertia J_phi (it moves the peaks, not the means), the illustrative muscle springs "

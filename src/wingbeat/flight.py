@@ -298,6 +298,9 @@ def setup(params: Params, trimmed: bool = True, scheme: str = "tunable-impedance
     ``split_cycle.k_rot`` and set point 0, each wing's stroke amplitude and split its inputs."""
     if scheme not in SCHEMES:
         raise InputError(f"scheme: must be one of {', '.join(SCHEMES)} (got {scheme!r})")
+    if scheme == "split-cycle" and not params.stroke.sinusoidal:
+        raise InputError("stroke.split_cycle, stroke.amplitude_offset_deg, stroke.split_offset: must keep their defaults "
+                         "(0.5, 0, 0) on the split-cycle vehicle, whose controller commands each wing's stroke shape")
     cache.use_compilation_cache()
     vm = vehicle_model(params)
     samples = samples_per_cycle(params)

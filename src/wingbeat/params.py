@@ -107,7 +107,7 @@ class Wing(Section):
                          default=5.7e-6, ge=0)
     J_phi: float = _unit("kg m^2", "stroke moment of inertia of one wing about its stroke axis, for stroke power (not "
                                    "printed: a uniform plate with J_psi's areal density, docs/reproduction.md)",
-                         default=1.26e-8, ge=0)
+                         default=1.16e-8, ge=0)
     cop_chord_fraction: float = _unit(
         "1", "chordwise centre of pressure of each blade element, from the pitch axis",
         default=0.25, gt=0, le=1,
@@ -237,8 +237,8 @@ class SplitCycle(Section):
                                     "hover trim's (4.12e-3), so that both schemes hover on the paper's 60 deg stroke",
                          default=4.12e-3, gt=0)
     amplitude_min_deg: float = _unit("deg", "smallest stroke amplitude the actuators give", default=30.0, gt=0, lt=90)
-    amplitude_max_deg: float = _unit("deg", "largest stroke amplitude (the stroke stays within +-90 deg with beta)",
-                                     default=75.0, gt=0, lt=90)
+    amplitude_max_deg: float = _unit("deg", "largest stroke amplitude (75 + controller.beta_max_deg = 15 keeps the "
+                                            "stroke within +-90 deg)", default=75.0, gt=0, lt=90)
     split_min: float = _unit("1", "smallest split cycle the actuators give", default=0.3, gt=0.2, lt=0.8)
     split_max: float = _unit("1", "largest split cycle", default=0.7, gt=0.2, lt=0.8)
     crossover: float = _unit("rad/s", "amplitude and split filter crossover, as the joints' (not printed)", default=40.0, gt=0)

@@ -111,9 +111,11 @@ PAPER_FIGURES = {"hover-takeoff": "Fig 13", "pitch-tracking": "Fig 14", "target-
                  "perturbation": "Fig 17"}
 
 
-def flight_title(scenario: dict) -> str:
-    """What was flown: the experiment, its target or impulse, the noise and seed; the paper's
-    figure only when the scenario is the paper's own."""
+def flight_title(scenario: dict, controller: str = "mahjoubi2012", stroke: dict | None = None) -> str:
+    """What was flown: the experiment, its target or impulse, the noise and seed, a controller other
+    than the paper's and a stroke other than its sinusoid (``stroke``: the parameters' section); the
+    paper's figure only when all of it is the paper's own."""
+    from .params import Stroke
     from .scenario_config import Scenario
 
     name = scenario["name"]
@@ -126,8 +128,15 @@ def flight_title(scenario: dict) -> str:
     noisy = scenario["noise_pos_mm"] or scenario["noise_ang_deg"]
     parts.append(f"noise {scenario['noise_pos_mm']:g} mm / {scenario['noise_ang_deg']:g} deg, seed {scenario['seed']}"
                  if noisy else "no noise")
+    if controller != "mahjoubi2012":
+        parts.append(f"controller {controller}")
+    shaped = stroke is not None and not Stroke(**stroke).sinusoidal
+    if shaped:
+        parts.append(f"stroke split {stroke['split_cycle']:g}" + "".join(
+            f", {name} {stroke[key]:+g}" for name, key in (("amplitude offset", "amplitude_offset_deg"),
+                                                          ("split offset", "split_offset")) if stroke[key]))
     paper = Scenario(name=name, duration_s=scenario["duration_s"]).model_dump(mode="json")
-    same = all(paper[k] == scenario[k] for k in paper if k != "seed" or noisy)
+    same = all(paper[k] == scenario[k] for k in paper if k != "seed" or noisy) and controller == "mahjoubi2012" and not shaped
     return ", ".join(parts) + (f" (as {PAPER_FIGURES[name]})" if same else "")
 
 
@@ -215,7 +224,8 @@ def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
             a.legend(fontsize=8, loc="best")
     for a in ax[6:]:
         a.set_xlabel("time [s]")
-    fig.suptitle(title or flight_title(json.loads(ds.attrs["scenario"])))
+    stroke = json.loads(ds.attrs["parameters"])["stroke"] if "parameters" in ds.attrs else None
+    fig.suptitle(title or flight_title(json.loads(ds.attrs["scenario"]), ds.attrs.get("controller", "mahjoubi2012"), stroke))
     # fixed margins: tight_layout and a tight bounding box would draw the figure three times (0.5 s)
     fig.subplots_adjust(left=0.07, right=0.985, bottom=0.05, top=0.95, wspace=0.2, hspace=0.1)
     return fig if path is None else _save(fig, path, tight=False)

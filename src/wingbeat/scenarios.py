@@ -214,6 +214,7 @@ def summarize(setup: Setup, scenario: Scenario, rec: Record, wall_time: float) -
         "noise_pos_mm": scenario.noise_pos_mm,
         "noise_ang_deg": scenario.noise_ang_deg,
         "seed": scenario.seed,
+        "hover_trim": _trim_summary(setup.trim),
         **step_sizes(setup),
     }
     if scenario.name in ("hover-takeoff", "target-seek"):
@@ -239,6 +240,16 @@ def summarize(setup: Setup, scenario: Scenario, rec: Record, wall_time: float) -
         out["late_max_altitude_error_m"] = float(np.abs(rec.position[late, 2] - target[2]).max()) if late.any() else None
         out["late_max_horizontal_drift_m"] = (float(np.linalg.norm(rec.position[late, :2], axis=-1).max())
                                               if late.any() else None)
+    return out
+
+
+def _trim_summary(trim) -> dict | None:
+    """The hover trim the flight started from, in the units of the summary."""
+    if trim is None:
+        return None
+    out = {"k_rot": trim.k_rot, "psi0_deg": math.degrees(trim.psi_0), "beta_deg": math.degrees(trim.beta)}
+    if trim.amplitude is not None:
+        out.update(amplitude_deg=math.degrees(trim.amplitude), split=trim.split)
     return out
 
 
