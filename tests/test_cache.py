@@ -5,6 +5,7 @@ import os
 import subprocess
 import sys
 
+import jax
 import xarray as xr
 
 # One process runs the CLI's `forces`, then `fly`, counting every XLA compilation (those that JAX's
@@ -77,3 +78,29 @@ def test_an_exported_flight_flies_bitwise_like_the_traced_one(params, monkeypatc
     monkeypatch.setattr(cache, "source_fingerprint", lambda: "edited")
     scenarios.fly(s, sc)
     assert len(list((tmp_path / "exported").glob("*.pickle"))) == 2
+
+
+def test_exported_batches_fly_bitwise_like_traced_ones(params, monkeypatch, tmp_path):
+    """A batch of flights kept in the cache (jax.export) gives jit's numbers to the last bit, and
+    fly_batches' fixed-size batches (the last one padded) give each flight of its own batch, in order."""
+    import numpy as np
+
+    from wingbeat import scenarios
+    from wingbeat.api import flight_setup
+
+    monkeypatch.setenv("WINGBEAT_CACHE_DIR", str(tmp_path))
+    s = flight_setup(params)
+    flights = [scenarios.make_scenario(name="hover-takeoff", duration_s=0.2, noise_pos_mm=1.0, seed=i) for i in range(3)]
+    rec = scenarios.fly_batch(s, flights[:2], split=False)
+    assert len(list((tmp_path / "exported").glob("*.pickle"))) == 1
+    stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
+    traced = scenarios._compiled[(True, False)](
+        scenarios.plant(s), scenarios.paper_controller(s), *scenarios._start(s),
+        stack([scenarios.flight_inputs(s, sc) for sc in flights[:2]]), stack([scenarios.impulse(sc) for sc in flights[:2]]),
+        None).numpy()
+    last = scenarios.fly_batch(s, [flights[2], flights[0]], split=False)
+    whole = scenarios.fly_batches(s, flights, 2)
+    for a, b, c, d in zip(rec, traced, last, whole):
+        if isinstance(a, np.ndarray):
+            assert np.array_equal(a, b) and np.array_equal(d, np.concatenate([a, c[:1]]))
+    assert not np.array_equal(whole.position[0], whole.position[1])  # the seeds differ: the flights do

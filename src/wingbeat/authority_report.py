@@ -18,6 +18,7 @@ VALIDATION_FLIGHTS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturb
 VALIDATION_TIMES = (2.0, 4.0, 6.0)
 NOISE_SCALES = (0.25, 0.5, 1.0, 1.5, 2.0, 3.0)  # multiples of the paper's 2 mm / 1 deg
 NOISE_FLIGHTS = 200
+BATCH = 64  # flights per compiled call: the noise study's chunk (reproduce.NOISE_STUDY), one executable for both
 
 
 def averaged_validation(params: Params) -> list[dict]:
@@ -62,7 +63,7 @@ def acceptance(params: Params, controller, log=print) -> dict:
     from .api import flight_setup
     from .full_authority import directions, hover_roll, roll_scores, seek_scores
     from .scenario_config import IMPULSE_FORCE, IMPULSE_TORQUE, make_scenario
-    from .scenarios import fly_batch
+    from .scenarios import fly_batch, fly_batches
 
     s = flight_setup(params)
     dt = s.controller.dt
@@ -79,7 +80,6 @@ def acceptance(params: Params, controller, log=print) -> dict:
                crashed=int(sc["crashed"].sum()), seek_arrival_s=float(sc["arrival_s"][26]),
                altitude_settled_s=float(t[off[-1] + 1]) if len(off) and off[-1] < len(t) - 1 else
                (0.0 if not len(off) else math.inf))
-    log("  the Section 7.5 blow from 8 horizontal directions, torque once and twice")
     force, torque = np.array(IMPULSE_FORCE), np.array(IMPULSE_TORQUE)
     blows = []
     for scale in (1.0, 2.0):
@@ -88,21 +88,22 @@ def acceptance(params: Params, controller, log=print) -> dict:
             turn = np.array([[math.cos(a), -math.sin(a), 0.0], [math.sin(a), math.cos(a), 0.0], [0.0, 0.0, 1.0]])
             blows.append(make_scenario(name="perturbation", impulse_force_N=tuple(turn @ force),
                                        impulse_torque_Nm=tuple(scale * (turn @ torque))))
-    rec = fly_batch(s, blows, controller=controller)
-    sc = seek_scores(rec, np.zeros((len(blows), 3)), dt)
+    noisy = [make_scenario(name="target-seek", noise_pos_mm=2.0 * scale, noise_ang_deg=1.0 * scale, seed=i)
+             for scale in NOISE_SCALES for i in range(NOISE_FLIGHTS)]
+    log(f"  the Section 7.5 blow from 8 horizontal directions, torque once and twice, and noise: {NOISE_FLIGHTS} "
+        f"seeded target seeks at each of {len(NOISE_SCALES)} levels")
+    rec = fly_batches(s, blows + noisy, BATCH, controller=controller)  # all 6 s flights: one compiled batch
+    sc = seek_scores(rec.at(slice(0, len(blows))), np.zeros((len(blows), 3)), dt)
     out.update(blows_recovered=int((sc["arrival_s"] <= 4.0).sum()), blows=len(blows),
                latest_recovery_s=float(sc["arrival_s"].max()))
-    log("  hover with 2 deg of roll")
-    out.update(roll_scores(hover_roll(params, controller, 2.0), dt))
-    log(f"  noise: {NOISE_FLIGHTS} seeded target seeks at each of {len(NOISE_SCALES)} levels")
     rates = []
-    for scale in NOISE_SCALES:
-        flights = [make_scenario(name="target-seek", noise_pos_mm=2.0 * scale, noise_ang_deg=1.0 * scale, seed=i)
-                   for i in range(NOISE_FLIGHTS)]
-        rec = fly_batch(s, flights, controller=controller)
-        sc = seek_scores(rec, np.tile([1.0, 1.0, 1.0], (NOISE_FLIGHTS, 1)), dt)
+    for level, scale in enumerate(NOISE_SCALES):
+        first = len(blows) + level * NOISE_FLIGHTS
+        sc = seek_scores(rec.at(slice(first, first + NOISE_FLIGHTS)), np.tile([1.0, 1.0, 1.0], (NOISE_FLIGHTS, 1)), dt)
         ok = int((np.isfinite(sc["arrival_s"]) & ~sc["crashed"]).sum())
         rates.append({"scale": scale, "successes": ok, "rate": ok / NOISE_FLIGHTS, "ci95": _wilson(ok, NOISE_FLIGHTS)})
+    log("  hover with 2 deg of roll")
+    out.update(roll_scores(hover_roll(params, controller, 2.0), dt))
     out["noise"] = rates
     holds = [r["scale"] for r in rates]
     passing = [r["rate"] >= 0.95 for r in rates]

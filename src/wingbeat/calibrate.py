@@ -12,7 +12,7 @@ normally held at a physical value and only b_psi is fitted.
 from __future__ import annotations
 
 import math
-from functools import lru_cache
+from functools import lru_cache, partial
 from typing import NamedTuple
 
 import jax
@@ -20,6 +20,7 @@ import jax.numpy as jnp
 import numpy as np
 from scipy.optimize import least_squares
 
+from . import cache
 from .params import Params
 from .wing import periodic_state, stable_steps, wing_model
 
@@ -46,27 +47,43 @@ def _conditions(params: Params, J_min: float):
     return _compiled(base._replace(J=0.0, b=0.0), params.weight, steps, n.max_cycles, n.periodic_tol)
 
 
-@lru_cache(maxsize=8)
-def _compiled(base, weight: float, steps: int, cycles: int, tol: float):
-    """The residuals and their Jacobian, compiled once per model (J_psi and b_psi are their arguments)."""
+def _residuals(base, weight, log_jb, *, steps: int, cycles: int, tol: float):
+    """The relative misfits of the four conditions (CONDITIONS) at log(J_psi), log(b_psi) = ``log_jb``."""
     psi15 = math.radians(-15.0)
 
     def state(model, k, psi_0):
         return periodic_state(model, k, psi_0, steps, cycles, tol)
 
-    def residuals(log_jb):
-        model = base._replace(J=jnp.exp(log_jb[0]), b=jnp.exp(log_jb[1]))
-        at0 = state(model, K_STAR, 0.0)
-        at15 = state(model, K_STAR, psi15)
-        slope = jax.jacfwd(lambda k: state(model, k, 0.0).mean_lift)(K_STAR)
-        return jnp.stack([
-            at0.mean_lift / weight / TARGETS["lift_0"] - 1,
-            at15.mean_lift / weight / TARGETS["lift_15"] - 1,
-            at15.mean_thrust / weight / TARGETS["thrust_15"] - 1,
-            slope * K_STAR / at0.mean_lift,  # relative lift change per relative k change: 0 at the optimum
-        ])
+    model = base._replace(J=jnp.exp(log_jb[0]), b=jnp.exp(log_jb[1]))
+    at0 = state(model, K_STAR, 0.0)
+    at15 = state(model, K_STAR, psi15)
+    slope = jax.jacfwd(lambda k: state(model, k, 0.0).mean_lift)(K_STAR)
+    return jnp.stack([
+        at0.mean_lift / weight / TARGETS["lift_0"] - 1,
+        at15.mean_lift / weight / TARGETS["lift_15"] - 1,
+        at15.mean_thrust / weight / TARGETS["thrust_15"] - 1,
+        slope * K_STAR / at0.mean_lift,  # relative lift change per relative k change: 0 at the optimum
+    ])
 
-    return jax.jit(residuals), jax.jit(jax.jacfwd(residuals))
+
+def _residuals_jacobian(base, weight, log_jb, **numerics):
+    return jax.jacfwd(lambda x: _residuals(base, weight, x, **numerics))(log_jb)
+
+
+@lru_cache(maxsize=8)
+def _compiled(base, weight: float, steps: int, cycles: int, tol: float):
+    """The residuals and their Jacobian as functions of log(J_psi), log(b_psi), compiled once per model
+    (traced once, ever: the model is an argument, :func:`wingbeat.cache.exported_call`)."""
+    cache.use_compilation_cache()
+    numerics = {"steps": steps, "cycles": cycles, "tol": tol}
+
+    def compiled(name, fn):
+        fn = partial(fn, **numerics)
+        jitted = jax.jit(fn)
+        return lambda log_jb: cache.exported_call(f"{name}-{steps}-{cycles}-{tol!r}", fn, jitted,
+                                                  (base, weight, jnp.asarray(log_jb)))
+
+    return compiled("calibration-residuals", _residuals), compiled("calibration-jacobian", _residuals_jacobian)
 
 
 def calibrate_section4(params: Params, fit_J: bool = False, b0: float = 5e-6,

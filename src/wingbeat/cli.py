@@ -402,12 +402,17 @@ def sensitivity(
 
 
 @app.command()
-def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")] = Path("results")) -> None:
+def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")] = Path("results"),
+              jobs: Annotated[Optional[int], typer.Option(
+                  "--jobs", help="worker processes for the report's parts [default: one per core, at most 2]")] = None,
+              ) -> None:
     """The paper reproduction: figures, force map and report.md under OUT."""
+    if jobs is not None and jobs < 1:
+        raise InputError(f"--jobs: need at least 1 worker process (got {jobs})")
     _writable(out / "report.md")
-    from .reproduce import run
+    from .reproduce import default_jobs, run
 
-    run(out, log=lambda msg: typer.echo(msg, err=True))
+    run(out, log=lambda msg: typer.echo(msg, err=True), jobs=default_jobs() if jobs is None else jobs)
 
 
 @app.command()

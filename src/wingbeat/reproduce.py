@@ -212,7 +212,8 @@ def flight_section(out: Path, noise: dict, log=print) -> str:
 
 
 NOISE_STUDY = dict(kind="noise", scenario="target-seek", runs=100, seed=2012, duration_s=6.0,
-                   noise_pos_mm=(0.0, 1.0, 2.0, 4.0), noise_ang_deg=(0.0, 0.5, 1.0, 2.0), chunk_size=64)
+                   noise_pos_mm=(0.0, 1.0, 2.0, 4.0), noise_ang_deg=(0.0, 0.5, 1.0, 2.0),
+                   chunk_size=authority_report.BATCH)
 PAPER_NOISE = (2.0, 1.0)  # Section 7.4: 2 mm and 1 deg
 
 
@@ -268,10 +269,8 @@ def sensitivity_section(out: Path, log=print) -> str:
     return run_sensitivity(out / "sensitivity", make_config(seeds=SENSITIVITY_SEEDS), log=log)
 
 
-def run(out: Path, log=print) -> Path:
-    """Write figures, the force map and report.md under ``out``; return the report's path."""
-    out = Path(out)
-    t0 = time.perf_counter()
+def _figures_and_section4(out: Path, log=print) -> str:
+    """Figs 6-10 and the force map into ``out``; the Section 4 table."""
     params = load_params("mahjoubi2012")
     log("Figs 6-8: stroke-cycle time histories")
     stroke_figure([("", stroke_history(params, K_STAR, 0.0))],
@@ -285,19 +284,66 @@ def run(out: Path, log=print) -> Path:
     write_netcdf(ds, out / "forcemap.nc")
     forcemap_figures(ds, out)
     log("Section 4 numbers for each preset")
-    numbers = {p: section4_numbers(load_params(p)) for p in PRESETS}
+    return report_table(build_rows({p: section4_numbers(load_params(p)) for p in PRESETS}))
+
+
+def _calibration(out: Path, log=print) -> tuple[str, str]:
     log("Fitting b_psi to the printed numbers for a range of J_psi")
     profile = calibration_profile(load_params("mahjoubi2012-printed"))
     log("Leave-one-out: b_psi fitted on three Section 4 conditions, the fourth predicted")
-    loo = leave_one_out(params)
+    return profile, leave_one_out(load_params("mahjoubi2012"))
+
+
+def _noise_and_flights(out: Path, log=print) -> tuple[str, str]:
     noise, at_paper = noise_section(out, log)
-    flights = flight_section(out, at_paper, log)
-    sensitivity = sensitivity_section(out, log)
-    authority = authority_report.section(out, log)
-    moving_air = wind_report.section(out, log)
-    text = REPORT.format(version=__version__, table=report_table(build_rows(numbers)), profile=profile, loo=loo,
-                         flights=flights, noise=noise, sensitivity=sensitivity, authority=authority,
-                         moving_air=moving_air, seconds=time.perf_counter() - t0)
+    return noise, flight_section(out, at_paper, log)
+
+
+# The report's parts, longest first (so that parallel workers finish together): name, function of (out, log)
+PARTS = (("authority", authority_report.section), ("moving_air", wind_report.section),
+         (("noise", "flights"), _noise_and_flights), (("profile", "loo"), _calibration),
+         ("sensitivity", sensitivity_section), ("table", _figures_and_section4))
+
+
+def _log_stderr(message: str) -> None:
+    import sys
+
+    print(message, file=sys.stderr, flush=True)
+
+
+def _part(function, out: Path):
+    """One part in a worker process; its progress goes to stderr."""
+    return function(out, _log_stderr)
+
+
+def default_jobs() -> int:
+    """Worker processes for :func:`run`: one per CPU core, at most 2 (each part is single-threaded)."""
+    import os
+
+    return max(1, min(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1))
+
+
+def run(out: Path, log=print, jobs: int = 1) -> Path:
+    """Write figures, the force map and report.md under ``out``; return the report's path.
+
+    ``jobs`` > 1 computes the report's parts in that many worker processes (fresh ones, "spawn": JAX
+    does not survive a fork); each part is the same computation as in one process, so the report's
+    numbers are the same.  The workers' progress goes to stderr, not to ``log``."""
+    out = Path(out)
+    t0 = time.perf_counter()
+    if jobs <= 1:
+        results = [function(out, log) for _, function in PARTS]
+    else:
+        import multiprocessing
+        from concurrent.futures import ProcessPoolExecutor
+
+        log(f"computing the report's {len(PARTS)} parts in {jobs} worker processes")
+        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+            results = [f.result() for f in [pool.submit(_part, function, out) for _, function in PARTS]]
+    parts = {}
+    for (name, _), result in zip(PARTS, results):
+        parts.update(zip(name, result) if isinstance(name, tuple) else [(name, result)])
+    text = REPORT.format(version=__version__, **parts, seconds=time.perf_counter() - t0)
     write_text(text, out / "report.md")
     log(f"wrote {out / 'report.md'}")
     return out / "report.md"

@@ -160,10 +160,28 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
         calm = wind_field(duration=scenarios[0].duration_s, dt=setup.controller.dt)  # beside windy flights
         winds = stack([wind(setup, sc) if sc.has_wind else calm for sc in scenarios])
     args = (stack([flight_inputs(setup, sc) for sc in scenarios]), stack([impulse(sc) for sc in scenarios]), winds)
+    args = (next(iter(plants.values())), controller, *_start(setup), *args)
     devices = jax.devices()
+    flight = _compiled_flight(controller, True)
     if split and len(devices) > 1 and n % len(devices) == 0:
-        args = jax.device_put(args, NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights")))
-    return _compiled_flight(controller, True)(next(iter(plants.values())), controller, *_start(setup), *args).numpy()
+        sharding = NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights"))
+        return flight(*args[:4], *jax.device_put(args[4:], sharding)).numpy()
+    if flight is _compiled[(True, False)] and type(controller).__module__.startswith("wingbeat."):
+        return cache.exported_call("flight-batch", _fly_batch, flight, args).numpy()  # not traced again later
+    return flight(*args).numpy()
+
+
+def fly_batches(setup: Setup, scenarios: list[Scenario], size: int, controller=None) -> Record:
+    """:func:`fly_batch` in batches of ``size`` flights (the last one padded with repeats of the first
+    flights): one compiled shape for any number of flights, shared with every other batch of that size,
+    length and kind (the noise study's chunks, for one)."""
+    records = []
+    for first in range(0, len(scenarios), size):
+        part = scenarios[first:first + size]
+        padded = [scenarios[(first + i) % len(scenarios)] if i >= len(part) else part[i] for i in range(size)]
+        rec = fly_batch(setup, padded, split=False, controller=controller)
+        records.append(jax.tree_util.tree_map(lambda a, k=len(part): a[:k], rec))
+    return jax.tree_util.tree_map(lambda *a: np.concatenate(a), *records)
 
 
 # --------------------------------------------------------------------------- summaries

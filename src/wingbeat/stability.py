@@ -20,6 +20,7 @@ import jax.numpy as jnp
 import numpy as np
 from jax import lax
 
+from . import cache
 from .flight import Setup
 from .vehicle import Actuators, AirMotion, pitch_and_wrench
 
@@ -50,8 +51,7 @@ def mean_wrench(setup: Setup, velocity, rates, cycles: int = 12):
         y = jax.tree_util.tree_map(lambda a, b, c, d, e: a + h / 6 * (b + 2 * c + 2 * d + e), y, k1, k2, k3, k4)
         return y, w
 
-    psi, psi_dot = (float(np.asarray(a)[0]) for a in (trim.state.psi, trim.state.psi_dot))
-    start = ((jnp.asarray(psi), jnp.asarray(psi_dot)),) * 2
+    start = ((jnp.asarray(trim.state.psi)[0], jnp.asarray(trim.state.psi_dot)[0]),) * 2
     y, _ = lax.scan(step, start, jnp.arange((cycles - 1) * steps))
     _, w = lax.scan(step, y, jnp.arange((cycles - 1) * steps, cycles * steps))
     # the left-point samples of one whole cycle: a trapezoid rule on a periodic signal
@@ -69,12 +69,14 @@ class Derivatives(NamedTuple):
 
 
 def derivatives(setup: Setup, cycles: int = 12) -> Derivatives:
-    """:func:`mean_wrench`'s Jacobian at v = omega = 0 (jax.jacfwd), one compiled call."""
-    def wrench(x):
-        f, m = mean_wrench(setup, x[:3], x[3:], cycles)
-        return jnp.concatenate([f, m])
+    """:func:`mean_wrench`'s Jacobian at v = omega = 0 (jax.jacfwd), one compiled call (traced once, ever:
+    the vehicle and the trim are its arguments, :func:`wingbeat.cache.exported_call`)."""
+    def jacobian(vehicle, trim):
+        s = setup._replace(vehicle=vehicle, trim=trim)
+        return jax.jacfwd(lambda x: jnp.concatenate(mean_wrench(s, x[:3], x[3:], cycles)))(jnp.zeros(6))
 
-    jac = np.asarray(jax.jit(jax.jacfwd(wrench))(jnp.zeros(6)))
+    name = f"damping-derivatives-{setup.samples}-{setup.steps_per_tick}-{setup.substeps}-{cycles}"
+    jac = np.asarray(cache.exported_call(name, jacobian, jax.jit(jacobian), (setup.vehicle, setup.trim)))
     return Derivatives(jac[:3, :3], jac[3:, 3:], jac[:3, 3:], jac[3:, :3])
 
 
