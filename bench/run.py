@@ -270,30 +270,44 @@ def bench_study(tmp):
 
 def _seconds(argv, env, repeats=1) -> float:
     """Best wall time of a whole process (start, imports, work, exit)."""
-    times = []
+    return _timed(argv, env, repeats)[0]
+
+
+def _timed(argv, env, repeats=1) -> tuple[float, float]:
+    """Best wall time of a whole process and the CPU time (user + system, its children too) of that run:
+    on a shared machine the CPU time shows what the wall time would be with the cores to itself."""
+    import resource
+
+    runs = []
     for _ in range(repeats):
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
         t = time.perf_counter()
         subprocess.run(argv, env=env, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        times.append(time.perf_counter() - t)
-    return min(times)
+        wall = time.perf_counter() - t
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+        runs.append((wall, after.ru_utime - before.ru_utime + after.ru_stime - before.ru_stime))
+    return min(runs)
 
 
 def bench_processes(tmp, reproduce: bool = False):
     """What a person at the keyboard waits for: whole `wingbeat` processes, cache cold and warm,
-    against `python -c "import jax"` timed in the same run."""
+    against `python -c "import jax"` timed in the same run.  `reproduce` writes into a new folder each
+    time (a warm cache, but no study chunks to resume), once with its default workers and once with
+    ``--jobs 1``."""
     wingbeat = [str(Path(sys.executable).with_name("wingbeat"))]
     cache = os.path.join(tmp, "cache")
     env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}  # a user's shell: one CPU device
     env["WINGBEAT_CACHE_DIR"] = cache
     jax_import = _seconds([sys.executable, "-c", "import jax"], env, repeats=3)
-    print("whole processes (cold: empty cache folder; warm: the same command again)")
+    print(f"whole processes (cold: empty cache folder; warm: the same command again); load average "
+          f"{os.getloadavg()[0]:.1f} at the start; CPU = user + system time of that run")
     print(f"  baseline python -c 'import jax'            {jax_import:6.2f} s")
     for label, argv, target in (("wingbeat --help", ["--help"], 0.4), ("wingbeat params", ["params"], 0.4)):
         t = _seconds(wingbeat + argv, env, repeats=3)
         print(f"  {label:<42} {t:6.2f} s   target < {target} s: {_met(t < target)}; goal < import jax: "
               f"{_met(t < jax_import)}")
-    commands = [("forces --k-rot 1.4e-3 --psi0 -15 --json", ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json"],
-                 None, 1.5),
+    forces = ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json"]
+    commands = [("forces --k-rot 1.4e-3 --psi0 -15 --json", forces, None, 1.5),
                 ("fly target-seek --out DIR (6 s flight)", ["fly", "target-seek", "--out", os.path.join(tmp, "fly")],
                  8.0, 3.0)]
     if reproduce:
@@ -301,13 +315,23 @@ def bench_processes(tmp, reproduce: bool = False):
                          None, 180.0))
     for label, argv, cold_target, warm_target in commands:
         shutil.rmtree(cache, ignore_errors=True)
-        cold = _seconds(wingbeat + argv, env)
-        warm = _seconds(wingbeat + argv, env, repeats=1 if reproduce and argv[0] == "reproduce" else 2)
+        once = argv[0] == "reproduce"
+        cold, cold_cpu = _timed(wingbeat + argv, env)
+        if once:
+            argv = ["reproduce", "--out", os.path.join(tmp, "results-warm")]
+        warm, warm_cpu = _timed(wingbeat + argv, env, repeats=1 if once else 2)
         goal = f"target warm < {warm_target} s: {_met(warm < warm_target)}" + (
             f"; cold < {cold_target} s: {_met(cold < cold_target)}" if cold_target else "")
-        print(f"  {label:<42} {cold:6.2f} s cold   {warm:6.2f} s warm   ({goal})")
+        print(f"  {label:<42} {cold:6.2f} s cold ({cold_cpu:.1f} s CPU)   {warm:6.2f} s warm ({warm_cpu:.1f} s CPU)"
+              f"   ({goal})")
         if argv[0] == "fly":
             print(f"  {'':<42} {6 / warm:6.1f} x real time end to end, warm (target >= 2)")
+        if argv[0] == "forces":  # other joint settings, same cache: a new periodic solve, not a stored result
+            other, other_cpu = _timed(wingbeat + ["forces", "--k-rot", "2.2e-3", "--psi0", "7", "--json"], env)
+            print(f"  {'forces ... --json, other k_rot and psi0':<42} {other:6.2f} s warm ({other_cpu:.1f} s CPU)")
+        if once:
+            one, one_cpu = _timed(wingbeat + ["reproduce", "--jobs", "1", "--out", os.path.join(tmp, "results-1")], env)
+            print(f"  {'reproduce --jobs 1 (one process)':<42} {one:6.2f} s warm ({one_cpu:.1f} s CPU)")
 
 
 def _met(ok: bool) -> str:

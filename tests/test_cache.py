@@ -104,3 +104,27 @@ def test_exported_batches_fly_bitwise_like_traced_ones(params, monkeypatch, tmp_
         if isinstance(a, np.ndarray):
             assert np.array_equal(a, b) and np.array_equal(d, np.concatenate([a, c[:1]]))
     assert not np.array_equal(whole.position[0], whole.position[1])  # the seeds differ: the flights do
+
+
+FORCES = """
+import json, sys
+from wingbeat.cli import main
+main(["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json", *sys.argv[1:]])
+print(json.dumps("jax" in sys.modules))
+"""
+
+
+def test_the_same_forces_again_is_answered_from_the_cache_without_jax(tmp_path):
+    env = {**os.environ, "WINGBEAT_CACHE_DIR": str(tmp_path)}
+
+    def forces(*extra):
+        done = subprocess.run([sys.executable, "-c", FORCES, *extra], env=env, capture_output=True, text=True,
+                              timeout=300)
+        assert done.returncode == 0, done.stderr
+        answer, jax_imported = done.stdout.strip().splitlines()
+        return json.loads(answer), json.loads(jax_imported)
+
+    first, second = forces(), forces()
+    assert first[1] and not second[1] and first[0] == second[0]  # every float, exactly
+    other, solved = forces("--set", "wing.b_psi=6e-6")  # other parameters: solved, not the stored answer
+    assert solved and other["mean_lift_N"] != first[0]["mean_lift_N"]

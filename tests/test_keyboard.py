@@ -67,6 +67,7 @@ def test_psi0_below_one_degree_warns(capsys, monkeypatch):
     import wingbeat.forcemap as fm
 
     monkeypatch.setattr(fm, "point_forces", lambda *a: {"mean_lift_N": 0.0})
+    monkeypatch.setenv("WINGBEAT_CACHE_DIR", "off")  # the fake answer must not be kept for later tests
     assert main(["forces", "--k-rot", "1e-3", "--psi0", "-0.26", "--json"]) == 0
     err = capsys.readouterr().err
     assert "warning: --psi0 is in degrees" in err and "14.9 deg" in err

@@ -63,9 +63,15 @@ def forces(
     p = _params(preset, config, set_)
     check_joint_setting(k_rot, psi0)
     _warn_small_psi0([psi0])
-    from .forcemap import point_forces
+    from . import cache
 
-    out = point_forces(p, k_rot, psi0)
+    name = cache.key("forces", p.model_dump(mode="json"), k_rot, psi0)  # the source too: never a stale one
+    out = cache.load("forces", name)
+    if out is None:  # the same question again is answered from the cache, without importing JAX
+        from .forcemap import point_forces
+
+        out = point_forces(p, k_rot, psi0)
+        cache.store("forces", name, out)
     if as_json:
         typer.echo(json.dumps(out))
         return
