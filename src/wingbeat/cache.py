@@ -115,7 +115,8 @@ def exported_call(name: str, fn, jitted, args: tuple):
     if root is None:
         return jitted(*args)
     leaves, tree = jax.tree_util.tree_flatten(args)
-    types = [(type(x).__name__, np.shape(x), np.result_type(x).name) for x in leaves]
+    types = [(type(x).__name__, np.shape(x), np.dtype(x.dtype if hasattr(x, "dtype") else np.result_type(x)).name)
+             for x in leaves]
     entry = key("exported", name, str(tree), types, jax.__version__, jax.default_backend())  # the source too
     if entry not in _exported:
         path = root / "exported" / f"{entry}.pickle"
