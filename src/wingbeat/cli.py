@@ -63,9 +63,15 @@ def forces(
     p = _params(preset, config, set_)
     check_joint_setting(k_rot, psi0)
     _warn_small_psi0([psi0])
-    from .forcemap import point_forces
+    from . import cache
 
-    out = point_forces(p, k_rot, psi0)
+    name = cache.key("forces", p.model_dump(mode="json"), k_rot, psi0)  # the source too: never a stale one
+    out = cache.load("forces", name)
+    if out is None:  # the same question again is answered from the cache, without importing JAX
+        from .forcemap import point_forces
+
+        out = point_forces(p, k_rot, psi0)
+        cache.store("forces", name, out)
     if as_json:
         typer.echo(json.dumps(out))
         return
@@ -460,12 +466,17 @@ def sensitivity(
 
 
 @app.command()
-def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")] = Path("results")) -> None:
+def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")] = Path("results"),
+              jobs: Annotated[Optional[int], typer.Option(
+                  "--jobs", help="worker processes for the report's parts [default: one per core, at most 2]")] = None,
+              ) -> None:
     """The paper reproduction: figures, force map and report.md under OUT."""
+    if jobs is not None and jobs < 1:
+        raise InputError(f"--jobs: need at least 1 worker process (got {jobs})")
     _writable(out / "report.md")
-    from .reproduce import run
+    from .reproduce import default_jobs, run
 
-    run(out, log=lambda msg: typer.echo(msg, err=True))
+    run(out, log=lambda msg: typer.echo(msg, err=True), jobs=default_jobs() if jobs is None else jobs)
 
 
 @app.command()
