@@ -38,9 +38,9 @@ def test_reaches_every_direction_and_settles_altitude(params, controller):
 
 def test_corrects_a_hover_roll(params, controller):
     """2 deg of roll in hover: TI rolls back with differential stiffness (the paper's controller cannot,
-    docs/reproduction.md section 8), within 0.15 deg from 1 s on and without leaving 2 cm."""
+    docs/reproduction.md section 8), below 0.1 deg by 1 s and kept there (issue 12), never 2 cm away."""
     rec = hover_roll(params, controller, 2.0, duration_s=2.0)
     score = roll_scores(rec, 0.01)
-    assert score["roll_after_1s_deg"] < 0.15
+    assert score["roll_after_1s_deg"] < 0.1
     assert score["displacement_m"] < 0.02
     assert np.ptp(rec.command_k_rot[:20, 0] - rec.command_k_rot[:20, 1]) > 1e-3  # differential stiffness did it

@@ -55,7 +55,7 @@ class FullAuthorityGains(NamedTuple):
     z_ki: float = 0.5
     vz_max: float = 0.8
     roll_wn: float = 22.0
-    roll_zeta: float = 0.6
+    roll_zeta: float = 0.8
     pitch_wn: float = 20.0
     yaw_wn: float = 12.0
     att_zeta: float = 0.8     # pitch and yaw
@@ -314,7 +314,7 @@ def roll_scores(rec, dt: float) -> dict:
             "displacement_m": float(np.linalg.norm(rec.position - rec.position[0], axis=1).max())}
 
 
-TUNING_GRID = {"roll_wn": (14.0, 18.0, 22.0), "roll_zeta": (0.5, 0.6), "lat_wn": (1.0, 1.2)}
+TUNING_GRID = {"roll_wn": (14.0, 18.0, 22.0), "roll_zeta": (0.6, 0.8, 1.0), "lat_wn": (1.0, 1.2)}
 
 
 def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | None = None, log=print) -> tuple[FullAuthorityGains, list]:
