@@ -462,15 +462,18 @@ if __name__ == "__main__":
     parser.add_argument("--no-reproduce", action="store_true", help="skip timing `wingbeat reproduce` cold and warm "
                                                                     "(minutes)")
     parser.add_argument("--moving-air", action="store_true", help="only the cost of body-relative wings and turbulence")
+    parser.add_argument("--averaged", action="store_true", help="only the averaged model against the full one")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
     with tempfile.TemporaryDirectory() as tmp:
-        if args.moving_air:
+        if args.averaged:
+            bench_averaged()
+        elif args.moving_air:
             bench_moving_air()
         else:
             bench_processes(tmp, reproduce=not args.no_reproduce)
-        if not (args.processes or args.moving_air):
+        if not (args.processes or args.moving_air or args.averaged):
             os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
             bench_force_map()
             bench_flight()

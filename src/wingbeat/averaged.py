@@ -153,8 +153,12 @@ def hover_state(setup, start=(0.0, 0.0, 0.0)) -> VehicleState:
     return VehicleState(body, jnp.zeros(2), jnp.zeros(2), t.k_rot * two, t.psi_0 * two, jnp.asarray(t.beta))
 
 
-def _step(plant: AveragedPlant, body, act, cmd: Command, h, ext_force, ext_torque):
-    """One RK4 step of the body under the mean wrench of the lagged actuators (exact lags)."""
+def _step(plant: AveragedPlant, body, act, w0, cmd: Command, h, ext_force, ext_torque):
+    """One RK4 step of the body under the mean wrench of the lagged actuators (exact lags).
+
+    The wrench depends on the actuators alone, not on the body: it is looked up twice per step, half
+    way (RK4's two middle stages share it) and at the end, which is the next step's start (``w0``,
+    carried).  Returns the body, the actuators and the wrench at the step's end."""
     k0, p0, b0 = act
 
     def actuators(sigma):
@@ -163,8 +167,7 @@ def _step(plant: AveragedPlant, body, act, cmd: Command, h, ext_force, ext_torqu
         return toward(k0, cmd.k_rot, plant.k_rate), toward(p0, cmd.psi_0, plant.psi0_rate), toward(b0, cmd.beta,
                                                                                                   plant.beta_rate)
 
-    def f(b, a):
-        w = mean_wrench(plant.map, *a)
+    def f(b, w):
         return newton_euler(plant.body, b[1], b[2], b[3], [w[i] + ext_force[i] for i in range(3)],
                             [w[3 + i] + ext_torque[i] for i in range(3)])
 
@@ -172,18 +175,22 @@ def _step(plant: AveragedPlant, body, act, cmd: Command, h, ext_force, ext_torqu
         return jax.tree_util.tree_map(lambda xi, yi: yi + a * xi, x, y)
 
     mid, end = actuators(0.5 * h), actuators(h)
-    k1 = f(body, act)
-    k2 = f(axpy(0.5 * h, k1, body), mid)
-    k3 = f(axpy(0.5 * h, k2, body), mid)
-    k4 = f(axpy(h, k3, body), end)
+    w1, w2 = mean_wrench(plant.map, *mid), mean_wrench(plant.map, *end)
+    k1 = f(body, w0)
+    k2 = f(axpy(0.5 * h, k1, body), w1)
+    k3 = f(axpy(0.5 * h, k2, body), w1)
+    k4 = f(axpy(h, k3, body), w2)
     new = jax.tree_util.tree_map(lambda y, a, b, c, d: y + h / 6 * (a + 2 * b + 2 * c + d), body, k1, k2, k3, k4)
     q = jnp.stack(new[2])
-    return (new[0], new[1], tuple(q / jnp.linalg.norm(q)), new[3]), end
+    return (new[0], new[1], tuple(q / jnp.linalg.norm(q)), new[3]), end, w2
 
 
-def tick(plant: AveragedPlant, controller, flight: FlightState, index, target, pitch_ref, noise,
-         impulse: Impulse = NO_IMPULSE) -> tuple[FlightState, Record]:
-    """One control tick of the averaged vehicle, as ``plant.tick`` does it for the full one."""
+def tick(plant: AveragedPlant, controller, flight: FlightState, wrench, index, target, pitch_ref, noise,
+         impulse: Impulse = NO_IMPULSE) -> tuple[tuple[FlightState, jnp.ndarray], Record]:
+    """One control tick of the averaged vehicle, as ``plant.tick`` does it for the full one.
+
+    ``wrench`` is the mean wrench at the tick's start (the last tick's end); it is returned with the
+    flight for the next tick."""
     h = plant.dt / plant.steps_per_tick
     state, crash = flight.vehicle, flight.crash
     m = measure(state, noise, index * plant.dt)
@@ -196,8 +203,10 @@ def tick(plant: AveragedPlant, controller, flight: FlightState, index, target, p
     b = state.body
     body = (tuple(b.position), tuple(b.velocity), tuple(b.attitude), tuple(b.rates))
     act = (state.k_rot, state.psi_0, state.beta)
+    w = wrench
     for i in range(plant.steps_per_tick):  # unrolled: steps_per_tick is small
-        body, act = _step(plant, body, act, cmd, h, tuple(overlap[i] * impulse.force), tuple(overlap[i] * impulse.torque))
+        body, act, w = _step(plant, body, act, w, cmd, h, tuple(overlap[i] * impulse.force),
+                             tuple(overlap[i] * impulse.torque))
     k_rot, psi_0, beta = act
     new = state._replace(body=BodyState(*(jnp.stack(part) for part in body)), k_rot=k_rot, psi_0=psi_0, beta=beta)
     diagnostics = controller.diagnostics(ctrl) if hasattr(controller, "diagnostics") else {}
@@ -207,17 +216,19 @@ def tick(plant: AveragedPlant, controller, flight: FlightState, index, target, p
                  measured_position=m.position, measured_angles=m.angles, wind=jnp.zeros(3), crash=crash,
                  diagnostics=diagnostics)  # still air: the averaged wrench has no airspeed in it
     crash = jnp.where(crash == CRASH_NONE, _crash_code(plant, new), crash)
-    new = jax.tree_util.tree_map(lambda a, b_: jnp.where(crash == CRASH_NONE, a, b_), new, state)
-    return FlightState(new, ctrl, crash), rec
+    new, w = jax.tree_util.tree_map(lambda a, b_: jnp.where(crash == CRASH_NONE, a, b_), (new, w), (state, wrench))
+    return (FlightState(new, ctrl, crash), w), rec
 
 
 def rollout_averaged(plant: AveragedPlant, controller, initial: FlightState, inputs: Inputs,
                      impulse: Impulse = NO_IMPULSE) -> Record:
     """``plant.rollout`` on the averaged vehicle: one Record per tick, jit/vmap/grad as there."""
-    def body(flight, xs):
-        return tick(plant, controller, flight, *xs, impulse)
+    def body(carry, xs):
+        return tick(plant, controller, *carry, *xs, impulse)
     n = inputs.pitch_ref.shape[0]
-    _, records = lax.scan(body, initial, (jnp.arange(n, dtype=float), inputs.target, inputs.pitch_ref, inputs.noise))
+    v = initial.vehicle
+    start = (initial, mean_wrench(plant.map, v.k_rot, v.psi_0, v.beta))
+    _, records = lax.scan(body, start, (jnp.arange(n, dtype=float), inputs.target, inputs.pitch_ref, inputs.noise))
     return records
 
 

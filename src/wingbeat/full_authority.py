@@ -230,10 +230,18 @@ def _allocate(c: FullAuthority, u, wanted):
     clipped = jnp.abs(limited - share) > 1e-12 * jnp.abs(share) + 1e-15
     for _ in range(2):
         jac = jax.jacfwd(thrust)(jnp.clip(v, c.lower[2:] + inset, c.upper[2:] - inset))
-        step = v + jnp.linalg.solve(jac, wanted[rows] - thrust(v))
+        step = v + _solve3(jac, wanted[rows] - thrust(v))
         v = jnp.clip(step, c.lower[2:], c.upper[2:])
     clipped = clipped | jnp.any(jnp.abs(v - step) > 1e-9 * (c.upper[2:] - c.lower[2:]))
     return jnp.concatenate([k, v]), clipped
+
+
+def _solve3(a, b):
+    """a x = b for a 3 x 3 system, by the inverse's closed form (columns a1 x a2, a2 x a0, a0 x a1 over
+    the determinant): elementwise in a batch of flights, where LU pivots flight by flight."""
+    c = jnp.cross(a[1], a[2]), jnp.cross(a[2], a[0]), jnp.cross(a[0], a[1])
+    det = (a[0] * c[0]).sum()
+    return (c[0] * b[0] + c[1] * b[1] + c[2] * b[2]) / det
 
 
 def _observe(c: FullAuthority, est: Estimate, mean, accel) -> Estimate:
