@@ -72,3 +72,41 @@ def test_batched_averaged_flights_match_single_ones(params):
     one = av.fly_averaged(params, scenarios[2], paper_controller(s))
     assert np.allclose(batch.position[2], one.position, atol=1e-12)
     assert not np.allclose(batch.position[0], batch.position[1])  # the seeds differ
+
+
+def test_carried_wrench_is_rk4_with_every_stage_looked_up(params):
+    """The rollout looks the wrench up twice per step and carries the end's to the next tick: the same
+    flight as a plain RK4 that looks it up at every stage from the lagged actuators (Fig 12's lags)."""
+    from wingbeat.body import newton_euler
+
+    s = flight_setup(params)
+    trim = hover_command(s)
+    cmd = trim._replace(k_rot=np.array([trim.k_rot[0] * 1.1, trim.k_rot[1] * 0.95]), beta=np.asarray(0.05))
+    sc = make_scenario(name="target-seek", target_m=(0.0, 0.0, 0.0), duration_s=0.1)
+    rec = av.fly_averaged(params, sc, Hold(cmd))
+    plant = av.averaged_plant(params, s)
+    h = plant.dt
+    b = av.hover_state(s).body
+    body = [np.asarray(x, float) for x in (b.position, b.velocity, b.attitude, b.rates)]
+    act = [np.asarray(x, float) for x in (trim.k_rot, trim.psi_0, trim.beta)]
+    targets, rates = (cmd.k_rot, cmd.psi_0, cmd.beta), (plant.k_rate, plant.psi0_rate, plant.beta_rate)
+
+    @jax.jit
+    def derivative(y, a):
+        w = av.mean_wrench(plant.map, *a)
+        return [jnp.stack(d) for d in newton_euler(plant.body, tuple(y[1]), tuple(y[2]), tuple(y[3]),
+                                                   [w[i] for i in range(3)], [w[i] for i in range(3, 6)])]
+
+    def f(y, sigma):
+        return [np.asarray(d) for d in derivative(y, [t + (x - t) * np.exp(-r * sigma) for x, t, r in zip(act, targets, rates)])]
+
+    for k in range(len(rec.crash) - 1):
+        assert np.abs(rec.position[k] - body[0]).max() < 1e-12
+        k1 = f(body, 0.0)
+        k2 = f([y + 0.5 * h * d for y, d in zip(body, k1)], 0.5 * h)
+        k3 = f([y + 0.5 * h * d for y, d in zip(body, k2)], 0.5 * h)
+        k4 = f([y + h * d for y, d in zip(body, k3)], h)
+        body = [y + h / 6 * (a + 2 * b_ + 2 * c + d) for y, a, b_, c, d in zip(body, k1, k2, k3, k4)]
+        body[2] = body[2] / np.linalg.norm(body[2])
+        act = [t + (x - t) * np.exp(-r * h) for x, t, r in zip(act, targets, rates)]
+    assert np.abs(rec.position[-1] - body[0]).max() < 1e-12 and np.abs(rec.position[-1]).max() > 1e-5  # it moved
