@@ -55,7 +55,7 @@ class FullAuthorityGains(NamedTuple):
     z_ki: float = 0.5
     vz_max: float = 0.8
     roll_wn: float = 22.0
-    roll_zeta: float = 0.6
+    roll_zeta: float = 0.8
     pitch_wn: float = 20.0
     yaw_wn: float = 12.0
     att_zeta: float = 0.8     # pitch and yaw
@@ -244,10 +244,18 @@ def _allocate(c: FullAuthority, u, wanted):
     clipped = jnp.abs(limited - share) > 1e-12 * jnp.abs(share) + 1e-15
     for _ in range(2):
         jac = jax.jacfwd(thrust)(jnp.clip(v, c.lower[2:] + inset, c.upper[2:] - inset))
-        step = v + jnp.linalg.solve(jac, wanted[rows] - thrust(v))
+        step = v + _solve3(jac, wanted[rows] - thrust(v))
         v = jnp.clip(step, c.lower[2:], c.upper[2:])
     clipped = clipped | jnp.any(jnp.abs(v - step) > 1e-9 * (c.upper[2:] - c.lower[2:]))
     return jnp.concatenate([k, v]), clipped
+
+
+def _solve3(a, b):
+    """a x = b for a 3 x 3 system, by the inverse's closed form (columns a1 x a2, a2 x a0, a0 x a1 over
+    the determinant): elementwise in a batch of flights, where LU pivots flight by flight."""
+    c = jnp.cross(a[1], a[2]), jnp.cross(a[2], a[0]), jnp.cross(a[0], a[1])
+    det = (a[0] * c[0]).sum()
+    return (c[0] * b[0] + c[1] * b[1] + c[2] * b[2]) / det
 
 
 def _observe(c: FullAuthority, est: Estimate, mean, accel) -> Estimate:
@@ -334,7 +342,27 @@ def tuning_score(seek: dict, roll: dict) -> float:
                  + 10 * roll["roll_after_1s_deg"] + 100 * roll["displacement_m"] + 1000 * seek["crashed"].any())
 
 
-TUNING_GRID = {"roll_wn": (14.0, 18.0, 22.0), "roll_zeta": (0.5, 0.6), "lat_wn": (1.0, 1.2)}
+def grid_search(grid: dict, base, evaluate, log=print):
+    """The gains of ``base`` with each combination of ``grid``'s values; ``evaluate(gains)`` gives
+    (:func:`seek_scores`, :func:`roll_scores`) for them.  Returns the best gains and every point's
+    (score, values, latest arrival, largest late error, hover roll after 1 s, its drift)."""
+    import itertools
+
+    results = []
+    for values in itertools.product(*grid.values()):
+        point = dict(zip(grid, values))
+        seek, roll = evaluate(base._replace(**point))
+        score = tuning_score(seek, roll)
+        results.append((score, point, float(seek["arrival_s"].max()), float(seek["held_m"].max()),
+                        roll["roll_after_1s_deg"], roll["displacement_m"]))
+        log(f"{point}: score {score:.3f} (latest arrival {seek['arrival_s'].max():.2f} s, held within "
+            f"{100 * seek['held_m'].max():.2f} cm; hover roll {roll['roll_after_1s_deg']:.3f} deg after 1 s, "
+            f"{100 * roll['displacement_m']:.2f} cm)")
+    best = min(results, key=lambda r: r[0])
+    return base._replace(**best[1]), results
+
+
+TUNING_GRID = {"roll_wn": (14.0, 18.0, 22.0), "roll_zeta": (0.6, 0.8, 1.0), "lat_wn": (1.0, 1.2)}
 
 
 def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | None = None, log=print) -> tuple[FullAuthorityGains, list]:
@@ -345,31 +373,19 @@ def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | No
     after 6 s, plus 10 s per degree of roll left after 1 s and 1 s per centimetre of drift in the
     2 deg hover-roll test, plus 1000 s for a crash; the lowest wins.  Deterministic: no noise, one batched,
     compiled call per grid point (the gains are traced: one compilation in all)."""
-    import itertools
-
     from .averaged import fly_averaged
     from .scenario_config import make_scenario
 
-    grid = TUNING_GRID if grid is None else grid
-    base = FullAuthorityGains() if base is None else base
     targets = directions()
     scenarios = [make_scenario(name="target-seek", target_m=tuple(x), duration_s=7.0) for x in targets]
     dt = 1.0 / params.controller.rate_hz
-    results = []
-    for values in itertools.product(*grid.values()):
-        gains = base._replace(**dict(zip(grid, values)))
+
+    def evaluate(gains):
         controller = full_authority(params, gains)
-        rec = fly_averaged(params, scenarios, controller)
-        sc = seek_scores(rec, targets, dt)
-        roll = roll_scores(hover_roll(params, controller, averaged=True), dt)
-        score = tuning_score(sc, roll)
-        results.append((float(score), dict(zip(grid, values)), float(sc["arrival_s"].max()), float(sc["held_m"].max()),
-                        roll["roll_after_1s_deg"], roll["displacement_m"]))
-        log(f"{dict(zip(grid, values))}: score {score:.3f} (latest arrival {sc['arrival_s'].max():.2f} s, "
-            f"held within {100 * sc['held_m'].max():.2f} cm; hover roll {roll['roll_after_1s_deg']:.3f} deg "
-            f"after 1 s, {100 * roll['displacement_m']:.2f} cm)")
-    best = min(results, key=lambda r: r[0])
-    return base._replace(**best[1]), results
+        return (seek_scores(fly_averaged(params, scenarios, controller), targets, dt),
+                roll_scores(hover_roll(params, controller, averaged=True), dt))
+
+    return grid_search(TUNING_GRID if grid is None else grid, FullAuthorityGains() if base is None else base, evaluate, log)
 
 
 if __name__ == "__main__":  # python -m wingbeat.full_authority: the tuning, reproduced

@@ -129,7 +129,7 @@ def split_cycle_controller(params: Params, gains: FullAuthorityGains | None = No
                       sc.k_rot, jnp.asarray(u0), jnp.asarray(hover), jnp.asarray(np.linalg.inv(jac)), jnp.asarray(jac))
 
 
-TUNING_GRID = {"roll_wn": (10.0, 14.0, 18.0), "roll_zeta": (0.6, 0.8), "lat_wn": (0.8, 1.0)}
+TUNING_GRID = {"roll_wn": (10.0, 14.0, 18.0), "roll_zeta": (0.6, 0.8, 1.0), "lat_wn": (0.8, 1.0)}
 
 
 def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | None = None,
@@ -138,32 +138,23 @@ def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | No
     same size over the same three gains), each point flown on the *full* model, for want of a
     split-cycle averaged model: the 26-direction target seek at 1.2 m and the 2 deg hover roll.
     Deterministic; one batched, compiled call per grid point."""
-    import itertools
-
     from .api import flight_setup
-    from .full_authority import directions, hover_roll, roll_scores, seek_scores, tuning_score
+    from .full_authority import directions, grid_search, hover_roll, roll_scores, seek_scores
     from .scenario_config import make_scenario
     from .scenarios import fly_batch
 
-    grid = TUNING_GRID if grid is None else grid
-    base = FullAuthorityGains() if base is None else base  # the grid replaces the tuned gains
     s = flight_setup(params, "split-cycle")
     targets = directions()
     scenarios = [make_scenario(name="target-seek", target_m=tuple(x), duration_s=7.0) for x in targets]
     dt = 1.0 / params.controller.rate_hz
-    results = []
-    for values in itertools.product(*grid.values()):
-        controller = split_cycle_controller(params, base._replace(**dict(zip(grid, values))))
-        seek = seek_scores(fly_batch(s, scenarios, controller=controller), targets, dt)
-        roll = roll_scores(hover_roll(params, controller), dt)
-        score = tuning_score(seek, roll)
-        results.append((score, dict(zip(grid, values)), float(seek["arrival_s"].max()), float(seek["held_m"].max()),
-                        roll["roll_after_1s_deg"], roll["displacement_m"]))
-        log(f"{dict(zip(grid, values))}: score {score:.3f} (latest arrival {seek['arrival_s'].max():.2f} s, held within "
-            f"{100 * seek['held_m'].max():.2f} cm; hover roll {roll['roll_after_1s_deg']:.3f} deg after 1 s, "
-            f"{100 * roll['displacement_m']:.2f} cm)")
-    best = min(results, key=lambda r: r[0])
-    return base._replace(**best[1]), results
+
+    def evaluate(gains):
+        controller = split_cycle_controller(params, gains)
+        return (seek_scores(fly_batch(s, scenarios, controller=controller), targets, dt),
+                roll_scores(hover_roll(params, controller), dt))
+
+    # the grid replaces the tuned gains of the full-authority defaults
+    return grid_search(TUNING_GRID if grid is None else grid, FullAuthorityGains() if base is None else base, evaluate, log)
 
 
 __all__ = ["INPUTS", "INPUT_UNITS", "SplitCycle", "split_cycle_controller", "wrench", "jacobian", "trim_inputs", "with_stroke",
