@@ -108,7 +108,7 @@ class SplitCycle(FullAuthority):
 
 
 # the full-authority defaults with the three tuned gains of `python -m wingbeat.split_cycle` (:func:`tune`)
-GAINS = FullAuthorityGains(roll_wn=18.0, roll_zeta=0.8, lat_wn=0.8)
+GAINS = FullAuthorityGains(roll_wn=18.0, roll_zeta=1.0, lat_wn=0.8)
 
 
 def split_cycle_controller(params: Params, gains: FullAuthorityGains | None = None) -> SplitCycle:
