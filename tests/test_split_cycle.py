@@ -250,7 +250,7 @@ def test_power_samples_are_the_flights_own(sc_flights):
     (["forcemap", "--split-cycle", "0.3:0.7:3", "--amplitude-deg", "0:60:2", "--out", "x.nc"], "--amplitude-deg"),
     (["forcemap", "--split-cycle", "0.3:0.7:3", "--out", "x.nc"], "--amplitude-deg"),
     (["forcemap", "--split-cycle", "0.3:0.7:3", "--amplitude-deg", "30:60:2", "--log-k", "--out", "x.nc"], "--log-k"),
-    (["fly", "hover-takeoff", "--controller", "split-cycle", "--set", "stroke.split_cycle=0.45", "--out", "x.nc"],
+    (["fly", "hover-takeoff", "--controller", "split-cycle", "--set", "stroke.split_cycle=0.45", "--out", "flight"],
      "stroke.split_cycle"),
 ])
 def test_bad_stroke_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, args, field):

@@ -208,7 +208,7 @@ def claims(results: dict, ds, frequency_hz: float) -> str:
         "but rest on the quasi-steady aerodynamics (no wake capture, which matters more for SC's asymmetric strokes), "
         "the unprinted stroke inertia J_phi (it moves the peaks, not the means), the illustrative muscle springs "
         "(joint power scales with them) and SC's fixed joint stiffness (chosen so both schemes hover on the same "
-        "stroke).  Both full-authority and SC were tuned with the same 12-point grid and score."])
+        "stroke).  Both full-authority and SC were tuned with the same 18-point grid and score."])
 
 
 def _th(n: int) -> str:
