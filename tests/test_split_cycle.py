@@ -185,6 +185,16 @@ def test_inertial_stroke_power_averages_to_zero(split):
     assert abs(float(jnp.mean(inertial))) < 1e-7 * float(jnp.mean(jnp.abs(inertial)))
 
 
+def test_periodic_cycle_power_is_the_aerodynamic_power():
+    """Over a periodic cycle (split 0.4, pitching freely) the inertial part cancels: the mean stroke
+    power is the mean aerodynamic power, and it is positive: the wing is driven, not driving."""
+    model = MODEL._replace(split=0.4)
+    st = periodic_state(model, 3.7e-3, 0.0, steps=STEPS)
+    cp = PW.cycle_power(model, PW.stroke_arms(PARAMS), 3.7e-3, 0.0, st.state, STEPS)
+    assert abs(float(jnp.mean(cp.inertial))) < 1e-9 * float(jnp.mean(jnp.abs(cp.inertial)))
+    assert float(jnp.mean(cp.aero)) > 0 and abs(float(jnp.mean(cp.power) - jnp.mean(cp.aero))) < 1e-12
+
+
 def test_muscle_power_is_spring_force_times_input_rate():
     """Holding a joint costs no mechanical power; stiffening it works against both springs (Eqs 1-14)."""
     j = PARAMS.joint

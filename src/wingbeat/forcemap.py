@@ -135,8 +135,7 @@ def stroke_map(params: Params, split, amplitude_deg, k_rot: float, psi0_deg: flo
     import jax
     import xarray as xr
 
-    from .power import stroke_arms, stroke_power
-    from .wing import cycle_history, stroke, stroke_acceleration
+    from .power import cycle_power, stroke_arms
 
     split, amplitude_deg = np.asarray(split, dtype=float), np.asarray(amplitude_deg, dtype=float)
     for value in split:
@@ -153,8 +152,7 @@ def stroke_map(params: Params, split, amplitude_deg, k_rot: float, psi0_deg: flo
     def point(tau, amplitude):
         model = base._replace(phi_0=amplitude, split=tau)
         st = periodic_state(model, k_rot, math.radians(psi0_deg), **num)
-        t, _, psi, psi_dot, f = cycle_history(model, k_rot, math.radians(psi0_deg), st.state, num["steps"])
-        power = stroke_power(model, arms, psi, psi_dot, stroke(model, t)[1], stroke_acceleration(model, t), f.thrust)[0]
+        power = cycle_power(model, arms, k_rot, math.radians(psi0_deg), st.state, num["steps"]).power
         return st, jnp.stack([jnp.mean(power), jnp.mean(jnp.maximum(power, 0.0)), jnp.max(power)])
 
     batch = jax.jit(jax.vmap(jax.vmap(point, (None, 0)), (0, None)))

@@ -74,18 +74,17 @@ def stroke_power(wing: WingModel, arms: StrokeArms, psi, psi_dot, phi_dot, phi_d
 class CyclePower(NamedTuple):
     """One wing's stroke power over a periodic cycle (at the start of each RK4 step)."""
 
-    t: np.ndarray
-    power: np.ndarray     # tau_stroke phi' [W]
-    aero: np.ndarray      # -M_aero phi' [W]
-    inertial: np.ndarray  # J_phi phi'' phi' [W]
+    t: jnp.ndarray
+    power: jnp.ndarray     # tau_stroke phi' [W]
+    aero: jnp.ndarray      # -M_aero phi' [W]
+    inertial: jnp.ndarray  # J_phi phi'' phi' [W]
 
 
 def cycle_power(wing: WingModel, arms: StrokeArms, k_rot, psi_0, state, steps: int) -> CyclePower:
-    """Stroke power over the periodic cycle from ``state`` (``wing.periodic_state(...).state``)."""
+    """Stroke power over the periodic cycle from ``state`` (``wing.periodic_state(...).state``); traceable."""
     t, _, psi, psi_dot, forces = cycle_history(wing, k_rot, psi_0, state, steps)
     phi_dot = stroke(wing, t)[1]
-    total, aero, inertial = stroke_power(wing, arms, psi, psi_dot, phi_dot, stroke_acceleration(wing, t), forces.thrust)
-    return CyclePower(*(np.asarray(a) for a in (t, total, aero, inertial)))
+    return CyclePower(t, *stroke_power(wing, arms, psi, psi_dot, phi_dot, stroke_acceleration(wing, t), forces.thrust))
 
 
 def muscle_power(joint, k_rot, psi_0, k_rot_dot, psi0_dot, psi):
@@ -133,8 +132,8 @@ def _tick_samples(vm: VehicleModel, arms: StrokeArms, joint, n: int, h, t0, star
             x_c, x_d = activations_for(joint, k, p0)
             amplitude = (act.amplitude[w] if act.amplitude is not None else
                          vm.wing.phi_0 if vm.strokes is None else vm.strokes[w][0])
-            out.append((phi, (phi - act.beta) / amplitude, psi, stroke_power(vm.wing, arms, psi, psi_dot, phi_dot, phi_ddot, thrust)[0], muscles,
-                        jnp.stack([x_c + x_d, x_c - x_d])))
+            power = stroke_power(vm.wing, arms, psi, psi_dot, phi_dot, phi_ddot, thrust)[0]
+            out.append((phi, (phi - act.beta) / amplitude, psi, power, muscles, jnp.stack([x_c + x_d, x_c - x_d])))
         sample = tuple(jnp.stack(parts) for parts in zip(*out))  # wing first
         _, k2 = at(sigma + 0.5 * h, _axpy(0.5 * h, k1, pitch))
         _, k3 = at(sigma + 0.5 * h, _axpy(0.5 * h, k2, pitch))
