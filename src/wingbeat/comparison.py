@@ -176,7 +176,8 @@ def claims(results: dict, ds, frequency_hz: float) -> str:
     p = ds.mean_stroke_power_per_weight.values[:, a60]
     thrust = ds.mean_thrust_per_weight.values[:, a60]
     i5, i4 = int(np.argmin(np.abs(ds.split.values - 0.5))), int(np.argmin(np.abs(ds.split.values - 0.4)))
-    joint_share = max(r[m]["joint_positive_W_per_N"] / r[m]["stroke_positive_W_per_N"] for r in ti.values() for m in MANOEUVRES)
+    joint_share = max(r[m]["joint_positive_W_per_N"] / r[m]["stroke_positive_W_per_N"]
+                      for r in ti.values() for m in MANOEUVRES)
     joint_f95 = max(r[m]["joint_f95_hz"] for r in ti.values() for m in MANOEUVRES)
     sc_harmonic = max(sc[m]["stroke_highest_harmonic"] for m in MANOEUVRES)
     ti_harmonic = max(r[m]["stroke_highest_harmonic"] for r in ti.values() for m in MANOEUVRES)
@@ -200,7 +201,8 @@ def claims(results: dict, ds, frequency_hz: float) -> str:
         "actuator: SC/TI = " + ", ".join(f"{x:.2f}" for x in peak_one) + "; of all stroke actuators together: "
         + ", ".join(f"{x:.2f}" for x in peak_all) + " (SC's two actuators each carry one wing).",
         "3. *SC needs stroke actuators of higher bandwidth.*  In f_95 no: every stroke actuator here has 95 % of its "
-        f"motion's power at or below the {frequency_hz:g} Hz wing beat (f_95 at most {f95:.1f} Hz, the spectrum's bin there).  In waveform, yes: in its worst stroke cycle SC's "
+        f"motion's power at or below the {frequency_hz:g} Hz wing beat (f_95 at most {f95:.1f} Hz, the spectrum's "
+        "bin there).  In waveform, yes: in its worst stroke cycle SC's "
         f"stroke needs harmonics up to the {sc_harmonic}{_th(sc_harmonic)} (amplitude >= 1 % of the fundamental), "
         f"TI's up to the {ti_harmonic}{_th(ti_harmonic)}, so an SC stroke actuator must follow "
         f"{frequency_hz * sc_harmonic:g} Hz content; and it changes its waveform every cycle.", "",

@@ -215,7 +215,8 @@ def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period
           else jnp.stack([x_wing, beta_wing, jnp.asarray(0.5)]))
     blank = jax.tree_util.tree_map(lambda a: jnp.zeros(a.shape, a.dtype), jax.eval_shape(hover, x0))
     x, dx, state, r, iterations = lax.while_loop(cond, newton, (x0, jnp.zeros(3), *blank, 0))
-    return {"x": x * TRIM_SCALE if split_cycle is None else x, "converged": converged(x, dx), "iterations": iterations, "state": state,
+    return {"x": x * TRIM_SCALE if split_cycle is None else x, "converged": converged(x, dx), "iterations": iterations,
+            "state": state,
             "residual": jnp.abs(r).max(), "lift_range": jnp.sort(jnp.stack([excess_lift(lo), excess_lift(hi)])) + weight,
             "moment_range": jnp.stack([pitch_moment(-beta_max), pitch_moment(beta_max)])}
 
