@@ -65,11 +65,12 @@ class Samples(NamedTuple):
     rates: jnp.ndarray
 
 
-def _open_loop(vm: VehicleModel, state: VehicleState, command: Command, h, n: int, substeps: int):
+def _open_loop(vm: VehicleModel, state: VehicleState, command: Command, h, n: int, substeps: int,
+               scan_substeps: bool = False):
     def substep(st, i):
         b = unflatten(st).body
         sample = Samples(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)), b.rates)
-        return multirate_step(vm, i * h, st, h, substeps, command), sample
+        return multirate_step(vm, i * h, st, h, substeps, command, scan_substeps=scan_substeps), sample
 
     end, samples = lax.scan(substep, flatten(state), jnp.arange(n))
     return unflatten(end), samples
@@ -86,12 +87,11 @@ def open_loop(s: Setup, state: VehicleState, command: Command, cycles: int) -> t
     return _open_loop_jit(s.vehicle, state, command, s.controller.dt / s.steps_per_tick, n=n, substeps=s.substeps)
 
 
-def _bracketed_newton(f, lo, hi, xtol, iters: int = 100):
-    """A root of the scalar ``f`` in [lo, hi], where f(lo) and f(hi) differ in sign.
+def _bracketed_newton(f, lo, hi, xtol, f_lo, iters: int = 100):
+    """A root of the scalar ``f`` in [lo, hi], where f(lo) (given: ``f_lo``) and f(hi) differ in sign.
 
     Newton steps with a forward-mode derivative; bisection whenever a step would leave the
     bracket, which shrinks around the root at every evaluation."""
-    f_lo = f(lo)
 
     def cond(c):
         _, _, _, dx, n = c
@@ -125,7 +125,9 @@ def _periodic_hover(vm: VehicleModel, h, period, command: Command, wing_state, n
                          command.psi_0, command.beta, command.amplitude, command.split)
 
     def one_pass(state, _):
-        end, smp = _open_loop(vm, state, command, h, n, substeps)
+        # the wing substeps in a scan: a graph ten times smaller, which compiles seconds faster (the
+        # trim is all compile: it runs in 0.03 s); the numbers agree with the unrolled ones to rounding
+        end, smp = _open_loop(vm, state, command, h, n, substeps, scan_substeps=True)
         rot = rotation_matrix(end.body.attitude)
         angles = jnp.stack(euler_zxy(end.body.attitude))
         drift = jnp.concatenate([(rot @ end.body.velocity - smp.velocity[0]) / period,
@@ -177,7 +179,9 @@ def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period
         return 2 * periodic(x).mean_lift - weight
 
     lo, hi = (k_min, k_max) if split_cycle is None else split_cycle[1:]
-    x_wing = _bracketed_newton(excess_lift, lo, hi, xtol=1e-12 + 1e-12 * hi)
+    # both ends of the bracket in one vmap: one copy of the periodic solve to compile, not two
+    lift_ends = jax.vmap(excess_lift)(jnp.stack([jnp.asarray(lo, float), jnp.asarray(hi, float)]))
+    x_wing = _bracketed_newton(excess_lift, lo, hi, xtol=1e-12 + 1e-12 * hi, f_lo=lift_ends[0])
     wing_state = periodic(x_wing).state
     k_wing, wm = (x_wing, vm.wing) if split_cycle is None else (split_cycle[0], model(x_wing))
     _, phi, psi, _, f = cycle_history(wm, k_wing, 0.0, wing_state, steps=wing_steps)
@@ -185,7 +189,8 @@ def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period
     def pitch_moment(beta):
         return mean_wrench_at_trim(vm, phi + beta, psi, f.lift, f.thrust)[1][1]
 
-    beta_wing = _bracketed_newton(pitch_moment, -beta_max, beta_max, xtol=1e-12)
+    moment_ends = jax.vmap(pitch_moment)(jnp.stack([-jnp.asarray(beta_max, float), jnp.asarray(beta_max, float)]))
+    beta_wing = _bracketed_newton(pitch_moment, -beta_max, beta_max, xtol=1e-12, f_lo=moment_ends[0])
 
     sc_k = None if split_cycle is None else split_cycle[0]
 
@@ -217,8 +222,7 @@ def _solve_trim(vm: VehicleModel, weight, k_min, k_max, beta_max, tol, h, period
     x, dx, state, r, iterations = lax.while_loop(cond, newton, (x0, jnp.zeros(3), *blank, 0))
     return {"x": x * TRIM_SCALE if split_cycle is None else x, "converged": converged(x, dx), "iterations": iterations,
             "state": state,
-            "residual": jnp.abs(r).max(), "lift_range": jnp.sort(jnp.stack([excess_lift(lo), excess_lift(hi)])) + weight,
-            "moment_range": jnp.stack([pitch_moment(-beta_max), pitch_moment(beta_max)])}
+            "residual": jnp.abs(r).max(), "lift_range": jnp.sort(lift_ends) + weight, "moment_range": moment_ends}
 
 
 _solve_trim_jit = jax.jit(_solve_trim, static_argnames=("wing_steps", "max_cycles", "n", "substeps"))
