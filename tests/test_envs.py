@@ -59,17 +59,19 @@ def test_actions_map_to_the_limits_around_the_trim(params):
 def test_vector_env_steps_many_at_once_and_resets_the_finished_ones(params):
     env = FlightEnv(params, "hover", duration_s=0.05)  # 5 ticks
     keys = jax.random.split(jax.random.PRNGKey(3), 4)
-    state, obs = jax.vmap(env.reset)(keys)
+    state, obs = jax.jit(jax.vmap(env.reset))(keys)
     step = jax.jit(env.vector_step)
-    single, _ = env.reset(keys[2])
+    single, _ = jax.jit(env.reset)(keys[2])  # compiled: op by op, each step took 1.5 s
+    single_step = jax.jit(env.step)
     single_obs = None
     for i in range(5):
         state, obs, reward, terminated, truncated = step(state, jnp.zeros((4, 5)))
-        single, single_obs, *_ = env.step(single, jnp.zeros(5))
+        single, single_obs, *_ = single_step(single, jnp.zeros(5))
     assert bool(truncated.all())
     np.testing.assert_allclose(obs[2], single_obs, rtol=1e-10, atol=1e-12)  # batched = one at a time
     state, obs, reward, terminated, truncated = step(state, jnp.zeros((4, 5)))
     assert state.tick.tolist() == [0] * 4 and not bool(truncated.any())  # reset on the step after the end
-    vec = gym.make_vec("wingbeat/Hover-v0", num_envs=3, vectorization_mode="vector_entry_point", duration_s=0.05)
+    # 4 environments, as above: the same program, which the compilation cache then supplies
+    vec = gym.make_vec("wingbeat/Hover-v0", num_envs=4, vectorization_mode="vector_entry_point", duration_s=0.05)
     obs, _ = vec.reset(seed=1)
-    assert obs.shape == (3, 15) and vec.step(np.zeros((3, 5)))[1].shape == (3,)
+    assert obs.shape == (4, 15) and vec.step(np.zeros((4, 5)))[1].shape == (4,)

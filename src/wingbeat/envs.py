@@ -163,17 +163,19 @@ class FlightEnv:
     def vector_step(self, s: EnvState, action):
         """:meth:`step` over a batch, resetting (on this call, ignoring its action) each one done before.
 
-        The resets are computed only on the ticks where some environment needs one."""
-        def with_resets(s, action):
-            def one(si, ai):
-                stepped = self.step(si, ai)
+        The resets are computed only on the ticks where some environment needs one; the step is
+        outside the branch, so that the program holds one copy of the control tick (half the compile)."""
+        stepped = jax.vmap(self.step)(s, action)
+
+        def with_resets(stepped):
+            def one(si, stepped_i):
                 fresh_state, fresh_obs = self.reset(si.key)
                 fresh = (fresh_state, fresh_obs, jnp.zeros(()), jnp.asarray(False), jnp.asarray(False))
-                return jax.tree_util.tree_map(lambda a, b: jnp.where(si.done, a, b), fresh, stepped)
+                return jax.tree_util.tree_map(lambda a, b: jnp.where(si.done, a, b), fresh, stepped_i)
 
-            return jax.vmap(one)(s, action)
+            return jax.vmap(one)(s, stepped)
 
-        return jax.lax.cond(jnp.any(s.done), with_resets, jax.vmap(self.step), s, action)
+        return jax.lax.cond(jnp.any(s.done), with_resets, lambda stepped: stepped, stepped)
 
 
 # --------------------------------------------------------------------------- Gymnasium
