@@ -107,6 +107,29 @@ def test_console_script_exit_status():
     assert proc.stderr.strip().count("\n") == 0 and "Traceback" not in proc.stderr
 
 
+EXIT = """
+import atexit, sys, threading, time
+from wingbeat.__main__ import run
+atexit.register(lambda: print("atexit ran", flush=True))
+threading.Thread(target=lambda: (time.sleep(0.3), print("thread done"))).start()
+sys.argv = ["wingbeat", *sys.argv[1:]]
+run()
+"""
+
+
+@pytest.mark.parametrize("argv, status", [(["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json"], 0),
+                                          (["forces", "--k-rot", "-1", "--psi0", "0"], 2)])
+def test_the_quick_exit_keeps_what_a_normal_exit_does(argv, status):
+    """The entry point skips the interpreter's teardown, but not the command's status, its output, a
+    running thread or the atexit handlers."""
+    proc = subprocess.run([sys.executable, "-c", EXIT, *argv], capture_output=True, text=True, timeout=300)
+    assert proc.returncode == status, proc.stderr
+    lines = proc.stdout.splitlines()
+    assert "thread done" in lines and lines[-1] == "atexit ran"  # the thread was joined, then atexit ran
+    if status == 0:
+        assert json.loads(next(x for x in lines if x.startswith("{")))["mean_lift_N"] > 0
+
+
 def test_divergence_exits_3_with_time_and_state(capsys, monkeypatch):
     """Forcing an unstable step (bypassing the automatic choice) must stop with when and where."""
     import wingbeat.forcemap as fm
