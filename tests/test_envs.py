@@ -71,7 +71,7 @@ def test_vector_env_steps_many_at_once_and_resets_the_finished_ones(params):
     np.testing.assert_allclose(obs[2], single_obs, rtol=1e-10, atol=1e-12)  # batched = one at a time
     state, obs, reward, terminated, truncated = step(state, jnp.zeros((4, 5)))
     assert state.tick.tolist() == [0] * 4 and not bool(truncated.any())  # reset on the step after the end
-    # 4 environments, as above: the same program, which the compilation cache then supplies
+    # 4 environments, as above: a program of the same shapes
     vec = gym.make_vec("wingbeat/Hover-v0", num_envs=4, vectorization_mode="vector_entry_point", duration_s=0.05)
     obs, _ = vec.reset(seed=1)
     assert obs.shape == (4, 15) and vec.step(np.zeros((4, 5)))[1].shape == (4,)
