@@ -17,6 +17,7 @@ from wingbeat import flight as F
 from wingbeat.cli import main
 from wingbeat.params import load_params
 
+CHANGE = "numerics.periodic_tol=2e-8"  # not the default preset, whose trim ships with the package
 compiles, solves = [], []
 jax.monitoring.register_event_duration_secs_listener(
     lambda event, secs, **kw: compiles.append(event) if event == "/jax/core/compile/backend_compile_duration" else None)
@@ -24,12 +25,12 @@ solve = F.solve_trim
 F.solve_trim = lambda *a: solves.append(1) or solve(*a)
 counts = {}
 for name, argv in (("forces", ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json"]),
-                   ("fly", ["fly", "hover-takeoff", "--duration", "0.2", "--out", sys.argv[1]])):
+                   ("fly", ["fly", "hover-takeoff", "--duration", "0.2", "--out", sys.argv[1], "--set", CHANGE])):
     compiles.clear()
     assert main(argv) == 0
     counts[name] = len(compiles)
 heavy = sorted(m for m in ("xarray", "dask", "scipy.integrate") if m in sys.modules)  # not needed on the path
-trim = F._trim_json(F.setup(load_params()).trim)
+trim = F._trim_json(F.setup(load_params(sets=[CHANGE])).trim)
 print(json.dumps({"compiles": counts, "solves": len(solves), "trim": trim, "heavy": heavy}))
 """
 
@@ -69,7 +70,7 @@ def test_an_exported_flight_flies_bitwise_like_the_traced_one(params, monkeypatc
     sc = scenarios.make_scenario(name="hover-takeoff", duration_s=0.2)
     rec, _ = scenarios.fly(s, sc)
     ctrl = scenarios.paper_controller(s)
-    traced = scenarios._compiled[(False, False)](scenarios.plant(s), ctrl, *scenarios._start(s),
+    traced = scenarios._compiled[(False, False)](scenarios.flight_plant(s, sc, paired_wings=True), ctrl, *scenarios._start(s),
                                                 scenarios.flight_inputs(s, sc), scenarios.impulse(sc)).numpy()
     for a, b in zip(rec, traced):
         if isinstance(a, np.ndarray):

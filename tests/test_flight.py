@@ -197,6 +197,17 @@ def test_noise_is_a_pure_function_of_the_seed(setup):
     np.testing.assert_array_equal(clean.measured_position, clean.position)  # noise only in what is measured
 
 
+def test_a_flight_is_the_start_of_a_longer_one(setup):
+    """rollout flies its ticks in chunks (plant.TICKS_PER_CHUNK), the last one padded: where the
+    chunks end changes no record, and the extra ticks leave none behind."""
+    short, _ = S.fly(setup, S.make_scenario(name="target-seek", duration_s=0.1))  # 11 ticks
+    long, _ = S.fly(setup, S.make_scenario(name="target-seek", duration_s=0.16))  # 17 ticks
+    assert short.position.shape[0] == 11 and long.position.shape[0] == 17
+    for a, b in zip(short, long):
+        if a is not None and not isinstance(a, dict):
+            np.testing.assert_array_equal(a, b[:11])
+
+
 def test_batched_flights_equal_single_flights(setup):
     scs = [S.make_scenario(name="perturbation", duration_s=1.2, seed=s, noise_pos_mm=1.0) for s in (1, 2)]
     batch = S.fly_batch(setup, scs)

@@ -2,6 +2,7 @@
 
 import math
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -155,3 +156,37 @@ def test_multirate_step_agrees_with_classical_rk4_of_the_whole_vehicle(trimmed):
     assert np.abs(np.asarray(end.body.attitude - ref.body.attitude)).max() < 1e-5
     assert np.abs(np.asarray(end.psi - ref.psi)).max() < 1e-5
     np.testing.assert_allclose(np.asarray(end.k_rot), np.asarray(ref.k_rot), rtol=1e-12)  # lags solved exactly
+
+
+def _shaped(state: VehicleState, amplitude, split) -> VehicleState:
+    return state._replace(amplitude=jnp.asarray(amplitude), split=jnp.asarray(split))
+
+
+@pytest.mark.parametrize("case", ["paper", "body-relative in wind", "configured strokes", "commanded strokes"])
+def test_paired_wings_integrate_the_same_vehicle(params, case):
+    """Both wings as one (left, right) pair of arrays (what single flights run) against one wing at a
+    time (what vmapped batches run): the same formulas, so the same state to rounding."""
+    from wingbeat.params import with_dotted
+    from wingbeat.vehicle import flatten, multirate_step, unflatten
+
+    p = {"paper": params, "commanded strokes": params,
+         "body-relative in wind": with_dotted(params, {"aero.body_relative": True}),
+         "configured strokes": with_dotted(params, {"stroke.split_cycle": 0.45, "stroke.amplitude_offset_deg": 3.0,
+                                                    "stroke.split_offset": 0.02})}[case]
+    model = vehicle_model(p)
+    body = BodyState(jnp.zeros(3), jnp.array([0.2, -0.1, 0.05]), quaternion_zxy(0.1, -0.05, 0.2), jnp.array([0.4, -0.2, 0.3]))
+    state = VehicleState(body, jnp.array([0.3, -0.1]), jnp.array([5.0, -3.0]), jnp.full(2, 4e-3),
+                         jnp.array([0.05, -0.02]), jnp.asarray(0.1))
+    cmd = Command(jnp.array([3.5e-3, 4.5e-3]), jnp.array([0.1, -0.2]), jnp.asarray(0.15))
+    if case == "commanded strokes":
+        state = _shaped(state, [1.0, 1.05], [0.5, 0.47])
+        cmd = cmd._replace(amplitude=jnp.array([1.1, 0.95]), split=jnp.array([0.45, 0.55]))
+    wind = (lambda t, position: (0.5, -0.3, 0.2 * t)) if case == "body-relative in wind" else None
+    single, paired = flatten(state), flatten(state, paired=True)
+    for i in range(5):  # 5 body steps: 10 ms, a quarter stroke
+        single = multirate_step(model, i * 2e-3, single, 2e-3, 10, cmd, wind=wind)
+        paired = multirate_step(model, i * 2e-3, paired, 2e-3, 10, cmd, wind=wind, paired=True)
+    leaves = lambda s: np.concatenate([np.ravel(x) for x in jax.tree_util.tree_leaves(s)])  # noqa: E731
+    a, b = leaves(unflatten(single)), leaves(unflatten(paired))
+    assert np.abs(a - leaves(state)).max() > 1e-3  # it moved
+    np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-13)

@@ -36,6 +36,13 @@ from .wind import WindField, gust, turbulence
 
 CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
 
+# rollout scans chunks of this many ticks, each chunk a scan of ticks.  XLA:CPU runs a loop body
+# whose buffers are all small (its threshold: 512 bytes; here a chunk's records, 8 ticks of up to 8
+# float64 per field) as a plain sequence of kernels, and any other across its thread pool, which for
+# a flight's many tiny kernels costs more than it gains.  Measured on 2 cores, 30 interleaved runs:
+# a 6 s flight's median 76 -> 57 ms, every number the same.
+TICKS_PER_CHUNK = 8
+
 
 class Limits(NamedTuple):
     """What the actuators can do; the plant clips every command into these (Sections 6.1-6.3)."""
@@ -86,6 +93,9 @@ class Plant:
     latency_ticks: int = dataclasses.field(default=0, metadata={"static": True})
     hold_ticks: int = dataclasses.field(default=1, metadata={"static": True})
     latency_fraction: float = dataclasses.field(default=0.0, metadata={"static": True})
+    # the body's vectors and both wings' pitch integrated as arrays (vehicle.multirate_step): a single
+    # flight runs about 1.8 times faster, a vmapped batch slower; the same to rounding
+    paired_wings: bool = dataclasses.field(default=False, metadata={"static": True})
 
     def with_sensors(self, latency_s: float = 0.0, sample_rate_hz: float | None = None) -> Plant:
         """This plant with a measurement latency [s] (0 to 1) and a sensor sample rate (None: every tick)."""
@@ -287,9 +297,11 @@ def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref
     def substep(st, xs):
         ti, push = xs
         return multirate_step(plant.vehicle, ti, st, h, plant.substeps, cmd, tuple(push * impulse.force),
-                              tuple(push * impulse.torque), scan_substeps=checkpoint, wind=field), None
+                              tuple(push * impulse.torque), scan_substeps=checkpoint, wind=field,
+                              paired=plant.paired_wings), None
 
-    new, _ = lax.scan(jax.checkpoint(substep) if checkpoint else substep, flatten(state), (t, overlap))
+    new, _ = lax.scan(jax.checkpoint(substep) if checkpoint else substep, flatten(state, plant.paired_wings),
+                      (t, overlap))
     new = unflatten(new)
     b = state.body
     diagnostics = controller.diagnostics(ctrl) if hasattr(controller, "diagnostics") else {}
@@ -327,9 +339,17 @@ def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
     if plant.has_sensor_state and initial.sensor is None:
         initial = initial._replace(sensor=sensor_start(plant, initial.vehicle))
     n = inputs.pitch_ref.shape[0]
-    xs = (jnp.arange(n, dtype=float), inputs.target, inputs.pitch_ref, inputs.noise)
-    _, records = lax.scan(body, initial, xs)
-    return records
+    chunks = -(-n // TICKS_PER_CHUNK)
+    padded = chunks * TICKS_PER_CHUNK  # the last chunk's extra ticks are flown and their records dropped
+
+    def chunked(a):
+        a = jnp.concatenate([a, jnp.repeat(a[-1:], padded - a.shape[0], axis=0)])
+        return a.reshape(chunks, TICKS_PER_CHUNK, *a.shape[1:])
+
+    xs = jax.tree_util.tree_map(chunked, (jnp.arange(padded, dtype=float), inputs.target, inputs.pitch_ref,
+                                          inputs.noise))
+    _, records = lax.scan(lambda flight, x: lax.scan(body, flight, x), initial, xs)
+    return jax.tree_util.tree_map(lambda a: a.reshape(padded, *a.shape[2:])[:n], records)
 
 
 __all__ = ["Measurement", "Reference", "Limits", "Inputs", "Impulse", "NO_IMPULSE", "Plant", "FlightState",

@@ -77,9 +77,11 @@ def wind(setup: Setup, scenario: Scenario):
                       heading_deg=scenario.turbulence_heading_deg)
 
 
-def flight_plant(setup: Setup, scenario: Scenario):
-    """The plant with the scenario's sensor latency and sample rate."""
-    return plant(setup).with_sensors(scenario.latency_s, scenario.sensor_rate_hz)
+def flight_plant(setup: Setup, scenario: Scenario, paired_wings: bool = False):
+    """The plant with the scenario's sensor latency and sample rate; ``paired_wings`` for a single
+    flight, which then runs about 1.8 times faster (``Plant.paired_wings``)."""
+    p = plant(setup).with_sensors(scenario.latency_s, scenario.sensor_rate_hz)
+    return dataclasses.replace(p, paired_wings=True) if paired_wings else p
 
 
 def impulse(scenario: Scenario) -> Impulse:
@@ -127,7 +129,7 @@ def fly(setup: Setup, scenario: Scenario, controller=None) -> tuple[Record, floa
     """One flight (compiled), by default under the paper's controller: its records (numpy) and wall time."""
     controller = paper_controller(setup) if controller is None else controller
     begin = time.perf_counter()
-    args = (flight_plant(setup, scenario), controller, *_start(setup), flight_inputs(setup, scenario),
+    args = (flight_plant(setup, scenario, paired_wings=True), controller, *_start(setup), flight_inputs(setup, scenario),
             impulse(scenario), wind(setup, scenario))
     flight = _compiled_flight(controller, False)
     if flight is _compiled[(False, False)] and type(controller).__module__.startswith("wingbeat."):

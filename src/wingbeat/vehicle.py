@@ -24,6 +24,7 @@ from typing import NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import lax
 
 from .aero import SpanRule, body_relative_forces, span_rule, wing_forces_trig
@@ -33,6 +34,8 @@ from .planform import Planform
 from .wing import WingModel, pitch_acceleration, split_phase, wing_model
 
 LEFT, RIGHT = 1.0, -1.0  # the sign of y of each wing
+SIDES = np.array([LEFT, RIGHT])  # the same for a (left, right) pair of arrays
+PER_WING = ("k_rot", "psi_0", "amplitude", "split")  # the fields of Command and Actuators with a value per wing
 
 
 class VehicleModel(NamedTuple):
@@ -97,7 +100,9 @@ class Flat(NamedTuple):
     """VehicleState as scalars: position, body velocity, quaternion and rates as tuples, one Wing per side.
 
     Every leaf a scalar per flight keeps a vmapped batch as a few long elementwise loops (measured:
-    about twice the flights per second of array-valued fields on XLA:CPU; see bench/)."""
+    about twice the flights per second of array-valued fields on XLA:CPU; see bench/).  A single
+    flight runs faster the other way (``flatten(..., paired=True)``): its time is the number of
+    kernels, and arrays make one kernel of what scalars make several of."""
 
     position: tuple
     velocity: tuple
@@ -108,8 +113,13 @@ class Flat(NamedTuple):
     beta: jnp.ndarray
 
 
-def flatten(s: VehicleState) -> Flat:
+def flatten(s: VehicleState, paired: bool = False) -> Flat:
+    """``paired``: the layout :func:`multirate_step` takes with ``paired``, the body's vectors as arrays
+    and both wings in ``left`` as (left, right) arrays (``right`` None): the state's own arrays."""
     b = s.body
+    if paired:
+        return Flat(b.position, b.velocity, b.attitude, b.rates,
+                    Wing(s.psi, s.psi_dot, s.k_rot, s.psi_0, s.amplitude, s.split), None, s.beta)
     shaped = s.amplitude is not None
     wing = lambda i: Wing(s.psi[i], s.psi_dot[i], s.k_rot[i], s.psi_0[i],  # noqa: E731
                           s.amplitude[i] if shaped else None, s.split[i] if shaped else None)
@@ -117,6 +127,8 @@ def flatten(s: VehicleState) -> Flat:
 
 
 def unflatten(f: Flat) -> VehicleState:
+    if f.right is None:  # paired
+        return VehicleState(BodyState(*f[:4]), *f.left[:4], jnp.asarray(f.beta), *f.left[4:])
     stack = jnp.stack
     pair = lambda name: stack([getattr(f.left, name), getattr(f.right, name)])  # noqa: E731
     body = BodyState(stack(f.position), stack(f.velocity), stack(f.attitude), stack(f.rates))
@@ -198,20 +210,30 @@ def element_air(model: VehicleModel, side, sin_phi, cos_phi, air: AirMotion):
     return (ax * cos_phi - side * ay * sin_phi, az, -side * r, side * p * cos_phi - q * sin_phi)
 
 
-def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators, air: AirMotion | None = None):
+def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators, air: AirMotion | None = None,
+                     paired: bool = False):
     """Eq 29 for both wings and their total force and moment on the body (Eqs 34-35).
 
     ``pitch`` is ((psi, psi') left, (psi, psi') right); returns its time derivative and the wrench
     (force, moment), body frame.  The paper's wings see only the stroke (Section 3); with body-relative
     aerodynamics (``model.span`` set) they also see ``air``, the body's motion through the air.
+
+    ``paired``: both wings as one, whose values are (left, right) arrays: ``pitch`` is (psi, psi'),
+    each per-wing field of ``act`` holds one such array, and the derivative comes back so.  Every
+    wing formula is elementwise, so one pass computes both wings: fewer, larger kernels, which is
+    what a single flight's time is made of.
     """
     w = model.wing
     strokes = wing_strokes(model, t, act)
-    shared = act.amplitude is None and model.strokes is None  # one phi for both wings: its sine and cosine once
-    trig = [(jnp.sin(phi), jnp.cos(phi)) for phi, _ in (strokes[:1] if shared else strokes)] * (2 if shared else 1)
+    shared = act.amplitude is None and model.strokes is None  # one phi for both wings
+    if paired:
+        pairs = len(strokes) == 2 and not shared  # the configured strokes: one per wing, to pair
+        strokes = (tuple(jnp.stack(x) for x in zip(*strokes)),) if pairs else strokes[:1]
+    wings = zip((SIDES,) if paired else (LEFT, RIGHT), (pitch,) if paired else pitch, act.k_rot, act.psi_0, strokes)
+    trig = (jnp.sin(strokes[0][0]), jnp.cos(strokes[0][0])) if shared else None  # its sine and cosine once
     force, torque, rates = [0.0] * 3, [0.0] * 3, []
-    for side, (psi, psi_dot), k_rot, psi_0, (_, phi_dot), (sin_phi, cos_phi) in zip(
-            (LEFT, RIGHT), pitch, act.k_rot, act.psi_0, strokes, trig):
+    for side, (psi, psi_dot), k_rot, psi_0, (phi, phi_dot) in wings:
+        sin_phi, cos_phi = trig or (jnp.sin(phi), jnp.cos(phi))
         sin_psi, cos_psi = jnp.sin(psi), jnp.cos(psi)
         if model.span is None:
             f = wing_forces_trig(w, sin_psi, cos_psi, psi_dot, phi_dot)
@@ -223,6 +245,8 @@ def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators, air: AirMoti
         force = [a + b for a, b in zip(force, wf)]
         torque = [a + b for a, b in zip(torque, wm)]
         rates.append((psi_dot, pitch_acceleration(w, k_rot, psi_0, psi, psi_dot, f.normal)))
+    if paired:
+        return rates[0], ([f[0] + f[1] for f in force], [m[0] + m[1] for m in torque])
     return tuple(rates), (force, torque)
 
 
@@ -306,7 +330,7 @@ def _rk4_combine(y, k1, k2, k3, k4, h):
 def _normalised(s: Flat) -> Flat:
     w, x, y, z = s.attitude
     norm = jnp.sqrt(w * w + x * x + y * y + z * z)
-    return s._replace(attitude=(w / norm, x / norm, y / norm, z / norm))
+    return s._replace(attitude=s.attitude / norm if s.right is None else (w / norm, x / norm, y / norm, z / norm))
 
 
 def rk4_step(model: VehicleModel, t, s: Flat, h, cmd: Command, ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3,
@@ -325,7 +349,8 @@ def rk4_step(model: VehicleModel, t, s: Flat, h, cmd: Command, ext_force=(0.0,) 
 
 
 def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Command,
-                   ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3, scan_substeps: bool = False, wind=None) -> Flat:
+                   ext_force=(0.0,) * 3, ext_torque=(0.0,) * 3, scan_substeps: bool = False, wind=None,
+                   paired: bool = False) -> Flat:
     """One body step h: the wing pitch in ``substeps`` (even) classical RK4 steps, then the body in one.
 
     The wings do not depend on the body, so they run first, at the short step their stiff pitch
@@ -336,6 +361,10 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
 
     The wing substeps are unrolled (fastest to run); ``scan_substeps`` runs the same substep in a
     ``lax.scan`` instead, a graph ``substeps`` times smaller, which reverse mode compiles far faster.
+    ``paired`` takes and gives the paired layout of :func:`flatten`: the body's vectors as arrays and
+    both wings' pitch as (left, right) arrays (:func:`pitch_and_wrench`).  A single flight then runs
+    about 1.8 times faster (82 kernels per body step, not 152); a vmapped batch runs faster without
+    (its scalars are long vectors already).  The two agree to rounding.
 
     ``wind(t, position)`` is a world-frame wind field or None; the body's drag sees it at each of its
     stages' times, at the step's start position.  Body-relative wings (``model.span`` set) need the
@@ -344,15 +373,22 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     wrench at t gives it), so that the coupling error is second order in h, like the rest of the step.
     """
     hw = h / substeps
-    sides = (s.left, s.right)
-    b = s[:4]  # position, velocity, attitude, rates
+    b = s[:4]  # position, velocity, attitude, rates: arrays when paired, tuples of scalars when not
+    if paired:  # one side whose fields are (left, right) arrays, and a command to match
+        sides = (s.left,)
+        pitch = (s.left.psi, s.left.psi_dot)
+        cmd = cmd._replace(**{f: (getattr(cmd, f),) for f in PER_WING if getattr(cmd, f) is not None})
+    else:
+        sides = (s.left, s.right)
+        pitch = _pitch(s)
 
     # the wind at the step's start, middle and end, all at its start position (2 ms moves the body mm)
     winds = None if wind is None else [wind(t + c * h, b[0]) for c in (0.0, 0.5, 1.0)]
 
     def body(stage, b, wrench):  # stage 0, 1, 2: the step's start, middle, end
         wb = None if winds is None else world_to_body(b[2], winds[stage])
-        return _body_derivative(model, b, wrench, ext_force, ext_torque, wb)
+        d = _body_derivative(model, b, wrench, ext_force, ext_torque, wb)
+        return tuple(jnp.stack(x) for x in d) if paired else d  # paired: each derivative one kernel
 
     wind_b = None if winds is None else world_to_body(b[2], winds[0])
 
@@ -362,7 +398,7 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     air_at, k1_body = None, None  # air_at(sigma): the body's motion through the air sigma after t
     if model.span is not None:
         air0 = air_motion(b, wind_b)
-        k1_body = body(0, b, pitch_and_wrench(model, t, _pitch(s), actuators(0.0), air0)[1])
+        k1_body = body(0, b, pitch_and_wrench(model, t, pitch, actuators(0.0), air0, paired)[1])
         accel = k1_body[1]
         if wind_b is not None:
             # d/dt (v - R^T w) = v' - R^T w' + omega x (R^T w): the wind's own change, and the body turning in it
@@ -376,7 +412,8 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
                              tuple(r + sigma * d for r, d in zip(air0.rates, k1_body[3])))
 
     def f(j, y, act):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
-        return pitch_and_wrench(model, t + j * 0.5 * hw, y, act, None if air_at is None else air_at(j * 0.5 * hw))
+        return pitch_and_wrench(model, t + j * 0.5 * hw, y, act, None if air_at is None else air_at(j * 0.5 * hw),
+                                paired)
 
     def wing_step(i, pitch, acts):
         """RK4 substep i from ``pitch``, with the actuator states at its start, middle and end."""
@@ -386,7 +423,6 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         k4, _ = f(2 * i + 2, _axpy(hw, k3, pitch), acts[2])
         return _rk4_combine(pitch, k1, k2, k3, k4, hw), wrench
 
-    pitch = _pitch(s)
     if scan_substeps:
         def scanned(p, i):
             return wing_step(i, p, [actuators((2 * i + j) * 0.5 * hw) for j in range(3)])
@@ -408,9 +444,13 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     k2 = body(1, _axpy(0.5 * h, k1, b), wrenches[1])
     k3 = body(1, _axpy(0.5 * h, k2, b), wrenches[1])
     k4 = body(2, _axpy(h, k3, b), wrenches[2])
-    wings = [Wing(*p, k, p0, *(None, None) if end.amplitude is None else (end.amplitude[i], end.split[i]))
-             for i, (p, k, p0) in enumerate(zip(pitch, end.k_rot, end.psi_0))]
-    return _normalised(Flat(*_rk4_combine(b, k1, k2, k3, k4, h), wings[0], wings[1], end.beta))
+    if paired:
+        wings = [Wing(*pitch, *(None if x is None else x[0] for x in (end.k_rot, end.psi_0, end.amplitude, end.split))),
+                 None]
+    else:
+        wings = [Wing(*p, k, p0, *(None, None) if end.amplitude is None else (end.amplitude[i], end.split[i]))
+                 for i, (p, k, p0) in enumerate(zip(pitch, end.k_rot, end.psi_0))]
+    return _normalised(Flat(*_rk4_combine(b, k1, k2, k3, k4, h), *wings, end.beta))
 
 
 def mean_wrench_at_trim(model: VehicleModel, phi, psi, lift, thrust):

@@ -121,8 +121,8 @@ by the paper's controller with nothing retuned:
 
 Its roll diverges under that controller from whatever small asymmetry starts it (in hover, round-off
 alone), so these crash times move by about a tenth of a second with any change of rounding: a trim
-compiled differently moved them from 1.00-1.12 s to 0.99 s.  That it crashes within about a second
-does not move.
+compiled differently moved them from 1.00-1.12 s to 0.99 s, and integrating a single flight's body and
+wings as arrays to 1.00-1.17 s.  That it crashes within about a second does not move.
 
 **Gusts** (preset `mahjoubi2012`, the paper's controller and the full-authority one, no sensor noise; a 0.5 s 1-cosine gust from
 t = 2 s, peaks {levels} m/s, towards 0, 90, 180 and 270 deg, i.e. from behind, from the right, from ahead and
