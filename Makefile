@@ -4,7 +4,7 @@ VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
 
-.PHONY: reproduce test bench mutants clean
+.PHONY: reproduce test bench trims mutants clean
 
 $(STAMP): pyproject.toml requirements.lock
 	@$(PYTHON) -c 'import sys; sys.exit(0 if sys.version_info >= (3, 11) else "wingbeat needs Python >= 3.11")'
@@ -23,6 +23,10 @@ test: $(STAMP)
 
 bench: $(STAMP)
 	$(BIN)/python bench/run.py
+
+# the default preset's hover trim, shipped in wingbeat/presets; tests/test_flight.py checks it against the code
+trims: $(STAMP)
+	$(BIN)/python -c 'from wingbeat.flight import write_shipped_trims; write_shipped_trims()'
 
 # a mutation trial of the tests (not part of CI): one-line physics bugs, each must make its tests fail
 mutants: $(STAMP)

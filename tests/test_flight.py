@@ -2,6 +2,7 @@
 
 import json
 
+import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -195,6 +196,22 @@ def test_noise_is_a_pure_function_of_the_seed(setup):
     assert np.abs(runs[0].position - runs[2].position).max() > 1e-4
     clean = _fly(setup, name="target-seek", duration_s=1.5)[1]
     np.testing.assert_array_equal(clean.measured_position, clean.position)  # noise only in what is measured
+
+
+def test_the_shipped_trim_is_what_the_code_solves(params, monkeypatch, tmp_path):
+    """wingbeat/presets/trims.json saves a newcomer's first flight the trim solve.  It must be what
+    solve_trim gives now: if this fails, the physics or the default preset changed; run `make trims`."""
+    s = F.setup(params, trimmed=False)
+    shipped = F.shipped_trims().get(F.shipped_trim_key(s, params))
+    assert shipped is not None, "no shipped trim for the default preset's parameters: run `make trims`"
+    fresh = F._trim_json(F.solve_trim(s, params))
+    leaves = lambda d: np.array([x for x in jax.tree_util.tree_leaves(d) if x is not None], float)  # noqa: E731
+    # the same code and machine give every bit; another CPU may round the last ones differently
+    np.testing.assert_allclose(leaves(shipped["trim"]), leaves(fresh), rtol=1e-10, atol=1e-15)
+    # and an empty cache does not solve it again
+    monkeypatch.setenv("WINGBEAT_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(F, "solve_trim", lambda *a: pytest.fail("solved the shipped trim again"))
+    assert F._trim_json(F.setup(params).trim) == shipped["trim"]
 
 
 def test_a_flight_is_the_start_of_a_longer_one(setup):

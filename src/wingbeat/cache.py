@@ -43,9 +43,12 @@ def source_fingerprint() -> str:
     return digest.hexdigest()[:16]
 
 
-def key(*parts) -> str:
-    """A hash of ``parts`` (JSON-serialisable), the package version and its source files."""
-    text = json.dumps([__version__, source_fingerprint(), *parts], sort_keys=True, separators=(",", ":"))
+def key(*parts, code: bool = True) -> str:
+    """A hash of ``parts`` (JSON-serialisable) and, with ``code``, of the package version and its
+    source files.  Without: what data shipped with the package is filed under (checked against the
+    code by the tests instead)."""
+    text = json.dumps([__version__, source_fingerprint(), *parts] if code else list(parts), sort_keys=True,
+                      separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 
 

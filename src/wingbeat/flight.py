@@ -13,7 +13,9 @@ their periodic pitch motion, and the controller's integrators holding that trim.
 
 from __future__ import annotations
 
+import json
 import math
+from pathlib import Path
 from typing import NamedTuple
 
 import jax
@@ -276,12 +278,56 @@ def _trim_from_json(d: dict) -> Trim:
                 **optional)
 
 
+SHIPPED_TRIMS = "trims.json"  # in wingbeat/presets: the default preset's trim, written by `make trims`
+SHIPPED_PRESETS = (("mahjoubi2012", "tunable-impedance"),)  # what `wingbeat fly` flies unless told otherwise
+
+
+def _trim_parts(s: Setup, params: Params) -> tuple:
+    return "hover-trim", params.model_dump(mode="json"), s.samples, s.steps_per_tick, s.substeps, s.scheme
+
+
+def shipped_trims() -> dict:
+    """The trims shipped with the package, by :func:`shipped_trim_key`: a newcomer's first flight of
+    the default preset need not compile and run the trim solve (6 s here).  The tests check that
+    each one is what :func:`solve_trim` gives."""
+    from importlib import resources
+
+    try:
+        return json.loads((resources.files("wingbeat") / "presets" / SHIPPED_TRIMS).read_text())
+    except (OSError, ValueError):
+        return {}
+
+
+def shipped_trim_key(s: Setup, params: Params) -> str:
+    """What a shipped trim is filed under: every parameter and the step counts, not the source."""
+    return cache.key(*_trim_parts(s, params), code=False)
+
+
+def write_shipped_trims() -> None:
+    """Solve the trims of ``SHIPPED_PRESETS`` and write them to wingbeat/presets (``make trims``)."""
+    from importlib import resources
+
+    from .params import load_params
+    from .results import write_json
+
+    entries = {}
+    for preset, scheme in SHIPPED_PRESETS:
+        params = load_params(preset)
+        s = setup(params, trimmed=False, scheme=scheme)
+        entries[shipped_trim_key(s, params)] = {"preset": preset, "scheme": scheme, "trim": _trim_json(solve_trim(s, params))}
+    write_json(entries, Path(str(resources.files("wingbeat") / "presets" / SHIPPED_TRIMS)))
+
+
 def hover_trim(s: Setup, params: Params) -> Trim:
-    """The hover trim of :func:`solve_trim`, solved once and then read from the on-disk cache.
+    """The hover trim of :func:`solve_trim`, solved once and then read from the on-disk cache (or,
+    for the default preset, from the package: :func:`shipped_trims`).
 
     Keyed by every parameter and the integrator's step counts; a float survives JSON exactly."""
-    name = cache.key("hover-trim", params.model_dump(mode="json"), s.samples, s.steps_per_tick, s.substeps, s.scheme)
+    name = cache.key(*_trim_parts(s, params))
     stored = cache.load("trim", name)
+    if stored is None:
+        shipped = shipped_trims().get(shipped_trim_key(s, params))
+        stored = None if shipped is None else shipped["trim"]
     if stored is not None:
         try:
             return _trim_from_json(stored)
