@@ -4,17 +4,20 @@ Force map: the full 101 x 61 grid (k_rot 1e-4..2e-2 N m/rad, log-spaced; psi_0 -
 periodic-steady-state cycle averages, after compilation, against scipy's solve_ivp (RK45) of the
 same Eq 29 on a few points, run for 20 stroke cycles with max_step = T/200 as in DESIGN.md.
 
-Flight: a 6 s target-seek flight after compilation (real-time factor), and 256 such flights with
-noise batched with vmap, on one device and split over two CPU devices; the baseline is the same
+Flight: a 6 s target-seek flight after compilation (real-time factor), in this process and in a
+fresh one with one CPU device as `wingbeat fly` has, and 256 such flights with noise batched with
+vmap, on one device and split over two CPU devices; the baseline is the same
 vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side
 (the coupled one, ``vehicle.derivative``).
 
 Averaged model: batched noisy target seeks on the stroke-averaged vehicle (wingbeat.averaged) against
 the full model in the same run, per CPU-second.
 
-Whole processes: `wingbeat --help`, `params`, `forces --json`, `fly target-seek` and `wingbeat
-reproduce` (unless ``--no-reproduce``) as a person at the keyboard runs them, with the cache folder
-cold and warm, against `python -c "import jax"`.  ``--processes`` runs only these.
+Whole processes: `wingbeat --help`, `params`, `forces --json`, `fly target-seek` (the default
+preset, whose trim ships with the package, and a parameter set whose trim is solved when cold) and
+`wingbeat reproduce` (unless ``--no-reproduce``) as a person at the keyboard runs them, with the
+cache folder cold and warm, against `python -c "import jax"`.  ``--processes`` runs only these,
+``--flight`` only the flights.
 """
 
 from __future__ import annotations
@@ -167,6 +170,22 @@ def integrator_seconds(setup, strokes=150):
     return out["multirate"], out["coupled"], coupled_steps
 
 
+# one flight in a fresh process (one CPU device, as a user's shell has): the best of 15 after the compile
+HOT_FLIGHT = """
+from wingbeat import flight as F, scenarios as S
+from wingbeat.params import load_params
+setup, sc = F.setup(load_params()), S.make_scenario(name="target-seek")
+S.fly(setup, sc)
+print(min(S.fly(setup, sc)[1] for _ in range(15)))
+"""
+
+
+def hot_flight_seconds() -> float:
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
+    done = subprocess.run([sys.executable, "-c", HOT_FLIGHT], env=env, capture_output=True, text=True, check=True)
+    return float(done.stdout.split()[-1])
+
+
 def bench_flight():
     import jax
 
@@ -196,7 +215,11 @@ def bench_flight():
     print(f"  RK4 steps (multirate)         wing pitch {steps['step_s'] * 1e6:.0f} us ({steps['steps_per_cycle']} per stroke), "
           f"body {steps['body_step_s'] * 1e6:.0f} us ({steps['body_steps_per_cycle']} per stroke)")
     print(f"  first call (compile + run)    {first:8.3f} s")
-    print(f"  one flight, compiled          {single * 1e3:8.1f} ms   -> {6 / single:,.0f} x real time (goal >= 200 x)")
+    print(f"  one flight, compiled          {single * 1e3:8.1f} ms   -> {6 / single:,.0f} x real time (this process: "
+          f"{len(jax.devices())} CPU devices)")
+    hot = hot_flight_seconds()
+    print(f"  one flight, fresh process     {hot * 1e3:8.1f} ms   -> {6 / hot:,.0f} x real time (goal >= 200 x: "
+          f"{_met(6 / hot >= 200)}; one CPU device, as `wingbeat fly` runs it)")
     print(f"  scipy solve_ivp baseline      {baseline:8.2f} s per simulated s, open loop ({nfev} rhs calls in 0.2 s)"
           f"   -> wingbeat {baseline * 6 / single:,.0f} x faster")
     print(f"  integrator alone, 6 s hover   {multirate * 1e3:8.1f} ms   against classical RK4 of the coupled vehicle at "
@@ -341,9 +364,11 @@ def bench_processes(tmp, reproduce: bool = False):
         print(f"  {label:<42} {t:6.2f} s   target < {target} s: {_met(t < target)}; goal < import jax: "
               f"{_met(t < jax_import)}")
     forces = ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "--json"]
+    fly = ["fly", "target-seek", "--out", os.path.join(tmp, "fly")]
     commands = [("forces --k-rot 1.4e-3 --psi0 -15 --json", forces, None, 1.5),
-                ("fly target-seek --out DIR (6 s flight)", ["fly", "target-seek", "--out", os.path.join(tmp, "fly")],
-                 8.0, 3.0)]
+                ("fly target-seek --out DIR (6 s flight)", fly, 8.0, 3.0),
+                # parameters whose trim is not shipped (flight.shipped_trims): the trim is solved when cold
+                ("fly ... --set numerics.periodic_tol=2e-8", fly + ["--set", "numerics.periodic_tol=2e-8"], None, 3.0)]
     if reproduce:
         commands.append(("reproduce --out DIR (3 min allowed)", ["reproduce", "--out", os.path.join(tmp, "results")],
                          None, 180.0))
@@ -522,19 +547,22 @@ if __name__ == "__main__":
     parser.add_argument("--moving-air", action="store_true", help="only the cost of body-relative wings and turbulence")
     parser.add_argument("--waveforms", action="store_true", help="only the cost of a general stroke waveform")
     parser.add_argument("--averaged", action="store_true", help="only the averaged model against the full one")
+    parser.add_argument("--flight", action="store_true", help="only the flights (one, batched) against scipy")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
     with tempfile.TemporaryDirectory() as tmp:
         if args.averaged:
             bench_averaged()
+        elif args.flight:
+            bench_flight()
         elif args.moving_air:
             bench_moving_air()
         elif args.waveforms:
             bench_waveforms()
         else:
             bench_processes(tmp, reproduce=not args.no_reproduce)
-        if not (args.processes or args.moving_air or args.waveforms or args.averaged):
+        if not (args.processes or args.moving_air or args.waveforms or args.averaged or args.flight):
             os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
             bench_force_map()
             bench_flight()
