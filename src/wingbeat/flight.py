@@ -314,7 +314,8 @@ def write_shipped_trims() -> None:
     for preset, scheme in SHIPPED_PRESETS:
         params = load_params(preset)
         s = setup(params, trimmed=False, scheme=scheme)
-        entries[shipped_trim_key(s, params)] = {"preset": preset, "scheme": scheme, "trim": _trim_json(solve_trim(s, params))}
+        trim = _trim_json(solve_trim(s, params))
+        entries[shipped_trim_key(s, params)] = {"preset": preset, "scheme": scheme, "trim": trim}
     write_json(entries, Path(str(resources.files("wingbeat") / "presets" / SHIPPED_TRIMS)))
 
 
