@@ -555,6 +555,7 @@ if __name__ == "__main__":
         if args.averaged:
             bench_averaged()
         elif args.flight:
+            os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # not the user's: its subprocess too
             bench_flight()
         elif args.moving_air:
             bench_moving_air()

@@ -200,10 +200,12 @@ def test_noise_is_a_pure_function_of_the_seed(setup):
 
 def test_the_shipped_trim_is_what_the_code_solves(params, monkeypatch, tmp_path):
     """wingbeat/presets/trims.json saves a newcomer's first flight the trim solve.  It must be what
-    solve_trim gives now: if this fails, the physics or the default preset changed; run `make trims`."""
+    solve_trim gives now: if this fails, the default preset or a module of flight.TRIM_SOURCES
+    changed; run `make trims` and commit the file."""
     s = F.setup(params, trimmed=False)
     shipped = F.shipped_trims().get(F.shipped_trim_key(s, params))
-    assert shipped is not None, "no shipped trim for the default preset's parameters: run `make trims`"
+    assert shipped is not None, ("no shipped trim for the default preset and today's trim sources: run `make trims` "
+                                 "and commit src/wingbeat/presets/trims.json")
     fresh = F._trim_json(F.solve_trim(s, params))
     leaves = lambda d: np.array([x for x in jax.tree_util.tree_leaves(d) if x is not None], float)  # noqa: E731
     # the same code and machine give every bit; another CPU may round the last ones differently
@@ -212,6 +214,17 @@ def test_the_shipped_trim_is_what_the_code_solves(params, monkeypatch, tmp_path)
     monkeypatch.setenv("WINGBEAT_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(F, "solve_trim", lambda *a: pytest.fail("solved the shipped trim again"))
     assert F._trim_json(F.setup(params).trim) == shipped["trim"]
+    # with the cache off everything is computed, the shipped trim too (tools/mutants.py relies on it)
+    monkeypatch.setenv("WINGBEAT_CACHE_DIR", "off")
+    class Solved(Exception):
+        pass
+
+    def solve(*args):
+        raise Solved
+
+    monkeypatch.setattr(F, "solve_trim", solve)
+    with pytest.raises(Solved):
+        F.setup(params)
 
 
 def test_a_flight_is_the_start_of_a_longer_one(setup):

@@ -162,13 +162,16 @@ def _shaped(state: VehicleState, amplitude, split) -> VehicleState:
     return state._replace(amplitude=jnp.asarray(amplitude), split=jnp.asarray(split))
 
 
-@pytest.mark.parametrize("case", ["paper", "body-relative in wind", "configured strokes", "commanded strokes"])
+@pytest.mark.parametrize("case", ["paper", "body-relative in wind", "configured strokes", "commanded strokes",
+                                  "commanded strokes, substeps scanned"])
 def test_paired_wings_integrate_the_same_vehicle(params, case):
     """Both wings as one (left, right) pair of arrays (what single flights run) against one wing at a
     time (what vmapped batches run): the same formulas, so the same state to rounding."""
     from wingbeat.params import with_dotted
     from wingbeat.vehicle import flatten, multirate_step, unflatten
 
+    scanned = case.endswith("scanned")
+    case = case.split(",")[0]
     p = {"paper": params, "commanded strokes": params,
          "body-relative in wind": with_dotted(params, {"aero.body_relative": True}),
          "configured strokes": with_dotted(params, {"stroke.split_cycle": 0.45, "stroke.amplitude_offset_deg": 3.0,
@@ -185,7 +188,7 @@ def test_paired_wings_integrate_the_same_vehicle(params, case):
     single, paired = flatten(state), flatten(state, paired=True)
     for i in range(5):  # 5 body steps: 10 ms, a quarter stroke
         single = multirate_step(model, i * 2e-3, single, 2e-3, 10, cmd, wind=wind)
-        paired = multirate_step(model, i * 2e-3, paired, 2e-3, 10, cmd, wind=wind, paired=True)
+        paired = multirate_step(model, i * 2e-3, paired, 2e-3, 10, cmd, wind=wind, paired=True, scan_substeps=scanned)
     leaves = lambda s: np.concatenate([np.ravel(x) for x in jax.tree_util.tree_leaves(s)])  # noqa: E731
     a, b = leaves(unflatten(single)), leaves(unflatten(paired))
     assert np.abs(a - leaves(state)).max() > 1e-3  # it moved

@@ -280,6 +280,8 @@ def _trim_from_json(d: dict) -> Trim:
 
 SHIPPED_TRIMS = "trims.json"  # in wingbeat/presets: the default preset's trim, written by `make trims`
 SHIPPED_PRESETS = (("mahjoubi2012", "tunable-impedance"),)  # what `wingbeat fly` flies unless told otherwise
+# the modules a trim is computed by: a shipped trim is used only while they are as `make trims` read them
+TRIM_SOURCES = ("aero", "body", "controller", "flight", "joint", "params", "planform", "vehicle", "wing")
 
 
 def _trim_parts(s: Setup, params: Params) -> tuple:
@@ -299,8 +301,12 @@ def shipped_trims() -> dict:
 
 
 def shipped_trim_key(s: Setup, params: Params) -> str:
-    """What a shipped trim is filed under: every parameter and the step counts, not the source."""
-    return cache.key(*_trim_parts(s, params), code=False)
+    """What a shipped trim is filed under: every parameter, the step counts and the source of the
+    modules that compute it (``TRIM_SOURCES``), not the package's other files or version."""
+    import hashlib
+
+    source = hashlib.sha256(b"".join((Path(__file__).parent / f"{m}.py").read_bytes() for m in TRIM_SOURCES))
+    return cache.key(*_trim_parts(s, params), source.hexdigest(), code=False)
 
 
 def write_shipped_trims() -> None:
@@ -321,12 +327,12 @@ def write_shipped_trims() -> None:
 
 def hover_trim(s: Setup, params: Params) -> Trim:
     """The hover trim of :func:`solve_trim`, solved once and then read from the on-disk cache (or,
-    for the default preset, from the package: :func:`shipped_trims`).
+    for the default preset, from the package: :func:`shipped_trims`; not with the cache ``off``).
 
     Keyed by every parameter and the integrator's step counts; a float survives JSON exactly."""
     name = cache.key(*_trim_parts(s, params))
     stored = cache.load("trim", name)
-    if stored is None:
+    if stored is None and cache.folder() is not None:
         shipped = shipped_trims().get(shipped_trim_key(s, params))
         stored = None if shipped is None else shipped["trim"]
     if stored is not None:

@@ -40,7 +40,8 @@ CRASH_NONE, CRASH_TILT, CRASH_DIVERGED = 0, 1, 2
 # whose buffers are all small (its threshold: 512 bytes; here a chunk's records, 8 ticks of up to 8
 # float64 per field) as a plain sequence of kernels, and any other across its thread pool, which for
 # a flight's many tiny kernels costs more than it gains.  Measured on 2 cores, 30 interleaved runs:
-# a 6 s flight's median 76 -> 57 ms, every number the same.
+# a 6 s flight's median 76 -> 57 ms, every number the same.  (A long sensor latency's history or wider
+# records go over the threshold: such flights run as fast as before, no faster.)
 TICKS_PER_CHUNK = 8
 
 
@@ -94,7 +95,8 @@ class Plant:
     hold_ticks: int = dataclasses.field(default=1, metadata={"static": True})
     latency_fraction: float = dataclasses.field(default=0.0, metadata={"static": True})
     # the body's vectors and both wings' pitch integrated as arrays (vehicle.multirate_step): a single
-    # flight runs about 1.8 times faster, a vmapped batch slower; the same to rounding
+    # flight runs about 1.8 times faster, a vmapped batch slower; the same to rounding (a vehicle whose
+    # roll grows from round-off, like wingbeat-physical's, then crashes at other times)
     paired_wings: bool = dataclasses.field(default=False, metadata={"static": True})
 
     def with_sensors(self, latency_s: float = 0.0, sample_rate_hz: float | None = None) -> Plant:
@@ -322,6 +324,10 @@ def flight_state(controller, vehicle: VehicleState, trim: Command, position) -> 
 def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
             impulse: Impulse = NO_IMPULSE, checkpoint: bool = False, wind: WindField | None = None) -> Record:
     """Fly ``len(inputs.pitch_ref)`` control ticks from ``initial``; one Record per tick.
+
+    The ticks run in chunks of ``TICKS_PER_CHUNK``: up to 7 more are flown, on the last inputs, and
+    their records dropped.  They change no record, but the controller's ``step`` runs on them, and
+    a gradient through a flight that diverges within them is not finite.
 
     ``wind`` is a world-frame wind field (:func:`wingbeat.wind.wind_field`), None for still air; a
     plant with sensor latency or sample-and-hold (:meth:`Plant.with_sensors`) delays what the

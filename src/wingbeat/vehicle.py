@@ -14,8 +14,9 @@ the body's velocity and rotation and the wind included (docs/conventions.md, "Mo
 
 The integrators work on :class:`Flat`, the state as a tuple of scalars: written out component by
 component, a batch of flights then runs as a few fused elementwise loops per RK4 step.  Flights use
-:func:`multirate_step` (the stiff wing pitch at a short step, the body at a long one);
-:func:`rk4_step` integrates the coupled system, :func:`derivative`, as one.
+:func:`multirate_step` (the stiff wing pitch at a short step, the body at a long one), a single
+flight in Flat's paired layout (arrays: fewer kernels); :func:`rk4_step` integrates the coupled
+system, :func:`derivative`, as one (the scalar layout only).
 """
 
 from __future__ import annotations
@@ -35,7 +36,7 @@ from .wing import WingModel, pitch_acceleration, split_phase, wing_model
 
 LEFT, RIGHT = 1.0, -1.0  # the sign of y of each wing
 SIDES = np.array([LEFT, RIGHT])  # the same for a (left, right) pair of arrays
-PER_WING = ("k_rot", "psi_0", "amplitude", "split")  # the fields of Command and Actuators with a value per wing
+PER_WING = ("k_rot", "psi_0", "amplitude", "split")  # the fields of Command with a value per wing
 
 
 class VehicleModel(NamedTuple):
@@ -104,12 +105,12 @@ class Flat(NamedTuple):
     flight runs faster the other way (``flatten(..., paired=True)``): its time is the number of
     kernels, and arrays make one kernel of what scalars make several of."""
 
-    position: tuple
+    position: tuple  # paired layout (flatten): each of these four an array,
     velocity: tuple
     attitude: tuple
     rates: tuple
-    left: Wing
-    right: Wing
+    left: Wing       # both wings as (left, right) arrays,
+    right: Wing      # and None
     beta: jnp.ndarray
 
 
@@ -154,7 +155,9 @@ def wing_wrench(model: VehicleModel, side, sin_phi, cos_phi, sin_psi, cos_psi, l
 
 
 class Actuators(NamedTuple):
-    """The joints and the stroke bias (and shape) as applied at one instant (after the lags)."""
+    """The joints and the stroke bias (and shape) as applied at one instant (after the lags).
+
+    In the paired layout (:func:`multirate_step`) each (left, right) tuple holds one array instead."""
 
     k_rot: tuple    # (left, right) [N m/rad]
     psi_0: tuple    # (left, right) [rad]
