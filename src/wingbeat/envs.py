@@ -32,6 +32,7 @@ finished environments and their single step makes four device calls; here a step
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from typing import Any, NamedTuple
 
@@ -205,6 +206,8 @@ class GymEnv(gym.Env):
 
     def __init__(self, params=None, task: str = "hover", **kw: Any):
         self.env = _flight_env(params, task, kw)
+        # one flight, not vmapped: the paired layout steps it about twice as fast (Plant.paired_wings)
+        self.env.plant = dataclasses.replace(self.env.plant, paired_wings=True)
         self.observation_space, self.action_space = _spaces()
         self._reset = jax.jit(self.env.reset)
         self._step = jax.jit(self.env.step)
