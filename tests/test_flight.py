@@ -2,7 +2,6 @@
 
 import json
 
-import jax
 import jax.numpy as jnp
 import numpy as np
 import pytest
@@ -206,10 +205,28 @@ def test_the_shipped_trim_is_what_the_code_solves(params, monkeypatch, tmp_path)
     shipped = F.shipped_trims().get(F.shipped_trim_key(s, params))
     assert shipped is not None, ("no shipped trim for the default preset and today's trim sources: run `make trims` "
                                  "and commit src/wingbeat/presets/trims.json")
-    fresh = F._trim_json(F.solve_trim(s, params))
-    leaves = lambda d: np.array([x for x in jax.tree_util.tree_leaves(d) if x is not None], float)  # noqa: E731
-    # the same code and machine give every bit; another CPU may round the last ones differently
-    np.testing.assert_allclose(leaves(shipped["trim"]), leaves(fresh), rtol=1e-10, atol=1e-15)
+    fresh, stored = F.solve_trim(s, params), F._trim_from_json(shipped["trim"])
+    # Each quantity at 1e-8 of its own size (k_rot by k_rot, the body's velocity by its speed, ...), never
+    # by a round-off residue's (a velocity's y component is 1e-19 of it).  The trim's Newton loop stops
+    # once its step is below 1e-10 of the solution, so another CPU, rounding its last bits differently,
+    # may stop one step earlier or later: 1e-8 is a hundred times what that can move.
+    quantities = {"k_rot": (fresh.k_rot, stored.k_rot), "beta": (fresh.beta, stored.beta),
+                  "psi_0": (fresh.psi_0, stored.psi_0),
+                  **{f"state.{k}": (a, b) for k, a, b in zip(fresh.state._fields, fresh.state, stored.state)
+                     if k != "body" and a is not None},
+                  **{f"state.body.{k}": (a, b) for k, a, b in zip(fresh.state.body._fields, fresh.state.body,
+                                                                    stored.state.body)}}
+    for name, (a, b) in quantities.items():
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        np.testing.assert_allclose(b, a, rtol=0, atol=1e-8 * np.abs(a).max() + 1e-300, err_msg=name)
+    # what the trim is for: both leave the vehicle hovering (the residual is a mean acceleration
+    # [m/s^2] or pitch rate [rad/s]: its size, not its digits, is what another CPU keeps) ...
+    assert fresh.residual < 1e-9 and stored.residual < 1e-9
+    # ... and fly the same first 0.1 s (closed loop; measured: equal to the last bit on this machine)
+    short = S.make_scenario(name="target-seek", duration_s=0.1)
+    flights = [S.fly(s._replace(trim=t), short)[0] for t in (fresh, stored)]
+    np.testing.assert_allclose(flights[1].position, flights[0].position, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(flights[1].angles, flights[0].angles, rtol=0, atol=1e-9)
     # and an empty cache does not solve it again
     monkeypatch.setenv("WINGBEAT_CACHE_DIR", str(tmp_path))
     monkeypatch.setattr(F, "solve_trim", lambda *a: pytest.fail("solved the shipped trim again"))
