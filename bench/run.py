@@ -38,9 +38,9 @@ from pathlib import Path  # noqa: E402
 import numpy as np
 from scipy.integrate import solve_ivp  # noqa: E402
 
-from wingbeat.forcemap import force_map  # noqa: E402
+from wingbeat.analysis.forcemap import force_map  # noqa: E402
 from wingbeat.params import load_params  # noqa: E402
-from wingbeat.wing import periodic_state_batch_jit, stable_steps, wing_model  # noqa: E402
+from wingbeat.physics.wing import periodic_state_batch_jit, stable_steps, wing_model  # noqa: E402
 
 
 def best_of(fn, repeats=3):
@@ -124,8 +124,8 @@ def scipy_flight_seconds(setup, simulated=0.2):
     import jax
     import jax.numpy as jnp
 
-    from wingbeat import flight as F
-    from wingbeat.vehicle import derivative, flatten
+    from wingbeat.sim import trim as F
+    from wingbeat.physics.vehicle import derivative, flatten
 
     vehicle = F.initial_vehicle(setup, (0.0, 0.0, 0.0))
     cmd = F.hover_command(setup)
@@ -147,9 +147,9 @@ def integrator_seconds(setup, strokes=150):
     import jax.numpy as jnp
     from jax import lax
 
-    from wingbeat import flight as F
-    from wingbeat.vehicle import flatten, multirate_step, rk4_step
-    from wingbeat.wing import stable_steps
+    from wingbeat.sim import trim as F
+    from wingbeat.physics.vehicle import flatten, multirate_step, rk4_step
+    from wingbeat.physics.wing import stable_steps
 
     vehicle = F.initial_vehicle(setup, (0.0, 0.0, 0.0))
     cmd, vm, period = F.hover_command(setup), setup.vehicle, setup.samples * setup.controller.dt
@@ -172,7 +172,7 @@ def integrator_seconds(setup, strokes=150):
 
 # one flight in a fresh process (one CPU device, as a user's shell has): the best of 15 after the compile
 HOT_FLIGHT = """
-from wingbeat import flight as F, scenarios as S
+from wingbeat.sim import trim as F, scenarios as S
 from wingbeat.params import load_params
 setup, sc = F.setup(load_params()), S.make_scenario(name="target-seek")
 S.fly(setup, sc)
@@ -189,8 +189,8 @@ def hot_flight_seconds() -> float:
 def bench_flight():
     import jax
 
-    from wingbeat import flight as F
-    from wingbeat import scenarios as S
+    from wingbeat.sim import trim as F
+    from wingbeat.sim import scenarios as S
 
     params = load_params()
     setup = F.setup(params)
@@ -230,8 +230,8 @@ def bench_flight():
 
 def bench_moving_air(n=256):
     """What body-relative blade elements and Dryden turbulence cost, against today's flight, same run."""
-    from wingbeat import flight as F
-    from wingbeat import scenarios as S
+    from wingbeat.sim import trim as F
+    from wingbeat.sim import scenarios as S
     from wingbeat.params import with_dotted
 
     paper = load_params()
@@ -264,8 +264,8 @@ def bench_waveforms(n=256):
     shared by a batch); commanded: the split-cycle vehicle's per-flight stroke state, held."""
     import numpy as np
 
-    from wingbeat import flight as F
-    from wingbeat import scenarios as S
+    from wingbeat.sim import trim as F
+    from wingbeat.sim import scenarios as S
 
     params = load_params()
     setup = F.setup(params)
@@ -292,7 +292,7 @@ def bench_waveforms(n=256):
 
 def bench_study(tmp):
     """Flights per second of noise studies (target-seek, 6 s, 2 mm / 1 deg) in-process and on 2 Dask workers."""
-    from wingbeat.study import make_config, run_study
+    from wingbeat.studies.study import make_config, run_study
 
     def study(n, chunk, name, **kw):
         config = make_config(kind="noise", scenario="target-seek", runs=n, seed=1, noise_pos_mm=(2.0,),
@@ -435,7 +435,7 @@ def bench_envs(n_vector=1024, steps=200):
     import jax.numpy as jnp
 
     import wingbeat
-    from wingbeat.envs import FlightEnv
+    from wingbeat.sim.envs import FlightEnv
 
     env = gym.make("wingbeat/Hover-v0", duration_s=600.0)
     env.reset(seed=0)
@@ -459,8 +459,8 @@ def bench_envs(n_vector=1024, steps=200):
         jax.block_until_ready(s)
 
     vector = 20 * n_vector / best_of(run, repeats=2)
-    from wingbeat import scenarios as S
-    from wingbeat.flight import setup as flight_setup
+    from wingbeat.sim import scenarios as S
+    from wingbeat.sim.trim import setup as flight_setup
 
     s = flight_setup(load_params())
     sc = S.make_scenario(name="target-seek")
@@ -483,10 +483,10 @@ def bench_averaged(n_full=64, n_averaged=1024):
     import jax
     import jax.numpy as jnp
 
-    from wingbeat import averaged as av
-    from wingbeat import scenarios as S
+    from wingbeat.analysis import averaged as av
+    from wingbeat.sim import scenarios as S
     from wingbeat.api import flight_setup
-    from wingbeat.full_authority import full_authority
+    from wingbeat.control.full_authority import full_authority
 
     @jax.tree_util.register_dataclass
     @dataclasses.dataclass(frozen=True)

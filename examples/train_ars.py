@@ -13,7 +13,7 @@ import jax
 import jax.numpy as jnp
 
 import wingbeat
-from wingbeat.envs import ACT_SIZE, OBS_SIZE, FlightEnv
+from wingbeat.sim.envs import ACT_SIZE, OBS_SIZE, FlightEnv
 
 DIRECTIONS, BEST, STEP, NOISE, ITERATIONS = 16, 8, 0.02, 0.03, 12
 OBS_SCALE = jnp.array([10.0] * 3 + [20.0] * 3 + [2.0] * 3 + [20.0] * 3 + [0.0] * 3)  # hover: the target is 0

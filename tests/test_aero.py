@@ -4,8 +4,8 @@ import math
 
 import numpy as np
 
-from wingbeat.aero import normal_coefficient, tangential_coefficient, wing_forces
-from wingbeat.wing import wing_model
+from wingbeat.physics.aero import normal_coefficient, tangential_coefficient, wing_forces
+from wingbeat.physics.wing import wing_model
 
 
 def test_coefficients_known_values():

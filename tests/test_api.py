@@ -76,7 +76,7 @@ def test_a_wrong_command_shape_is_one_clear_error():
 
 
 def test_cycle_average_with_plain_overrides_matches_load_params_and_forces():
-    from wingbeat.forcemap import point_forces
+    from wingbeat.analysis.forcemap import point_forces
 
     base = wingbeat.load_params()
     lighter = wingbeat.load_params(overrides={"wing.J_psi": 3e-10})

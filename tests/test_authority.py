@@ -5,9 +5,9 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from wingbeat import authority as au
+from wingbeat.analysis import authority as au
 from wingbeat.api import flight_setup
-from wingbeat.vehicle import LEFT, RIGHT
+from wingbeat.physics.vehicle import LEFT, RIGHT
 
 
 @pytest.fixture(scope="module")
@@ -57,7 +57,7 @@ def test_beta_harmonics_exact_and_right_wing_mirrors(setup):
     left = np.asarray(au.wing_harmonics(vm, LEFT, k, psi0, steps))
     right = np.asarray(au.wing_harmonics(vm, RIGHT, k, psi0, steps))
     assert np.allclose(right, left * au.MIRROR[:, None], rtol=1e-12, atol=1e-15)
-    from wingbeat.wing import cycle_average, cycle_history
+    from wingbeat.physics.wing import cycle_average, cycle_history
 
     state = cycle_average(vm.wing, k, psi0, steps=steps).state
     _, phi, psi, _, f = cycle_history(vm.wing, k, psi0, state, steps=steps)

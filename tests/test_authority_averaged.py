@@ -7,11 +7,11 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from wingbeat import averaged as av
+from wingbeat.analysis import averaged as av
 from wingbeat.api import flight_setup
-from wingbeat.authority import trim_inputs
-from wingbeat.flight import hover_command
-from wingbeat.scenario_config import make_scenario
+from wingbeat.analysis.authority import trim_inputs
+from wingbeat.sim.trim import hover_command
+from wingbeat.sim.scenario_config import make_scenario
 
 
 def test_map_interpolation_error_is_small(params):
@@ -63,7 +63,7 @@ def test_averaged_vehicle_hovers_trimmed_and_rolls_with_differential_stiffness(p
 
 
 def test_batched_averaged_flights_match_single_ones(params):
-    from wingbeat.scenarios import paper_controller
+    from wingbeat.sim.scenarios import paper_controller
 
     s = flight_setup(params)
     scenarios = [make_scenario(name="target-seek", duration_s=2.0, noise_pos_mm=2, noise_ang_deg=1, seed=i)
@@ -77,7 +77,7 @@ def test_batched_averaged_flights_match_single_ones(params):
 def test_carried_wrench_is_rk4_with_every_stage_looked_up(params):
     """The rollout looks the wrench up twice per step and carries the end's to the next tick: the same
     flight as a plain RK4 that looks it up at every stage from the lagged actuators (Fig 12's lags)."""
-    from wingbeat.body import newton_euler
+    from wingbeat.physics.body import newton_euler
 
     s = flight_setup(params)
     trim = hover_command(s)

@@ -3,12 +3,12 @@
 import numpy as np
 import pytest
 
-from wingbeat import averaged as av
+from wingbeat.analysis import averaged as av
 from wingbeat.api import flight_setup
-from wingbeat.controller import make_controller
-from wingbeat.full_authority import FullAuthority, directions, hover_roll, roll_scores, seek_scores
-from wingbeat.scenario_config import make_scenario
-from wingbeat.scenarios import fly_batch
+from wingbeat.control.mahjoubi2012 import make_controller
+from wingbeat.control.full_authority import FullAuthority, directions, hover_roll, roll_scores, seek_scores
+from wingbeat.sim.scenario_config import make_scenario
+from wingbeat.sim.scenarios import fly_batch
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from wingbeat.body import BodyState, body_derivative, body_model, euler_zxy, quaternion_zxy, rotation_matrix
+from wingbeat.physics.body import BodyState, body_derivative, body_model, euler_zxy, quaternion_zxy, rotation_matrix
 from wingbeat.params import load_params, with_overrides
 
 

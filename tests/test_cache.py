@@ -13,7 +13,7 @@ import xarray as xr
 SCRIPT = """
 import json, sys
 import jax
-from wingbeat import flight as F
+from wingbeat.sim import trim as F
 from wingbeat.cli import main
 from wingbeat.params import load_params
 
@@ -62,7 +62,8 @@ def test_an_exported_flight_flies_bitwise_like_the_traced_one(params, monkeypatc
     change of the package's source makes a new entry rather than reusing the old one."""
     import numpy as np
 
-    from wingbeat import cache, scenarios
+    from wingbeat import cache
+    from wingbeat.sim import scenarios
     from wingbeat.api import flight_setup
 
     monkeypatch.setenv("WINGBEAT_CACHE_DIR", str(tmp_path))
@@ -86,7 +87,7 @@ def test_exported_batches_fly_bitwise_like_traced_ones(params, monkeypatch, tmp_
     fly_batches' fixed-size batches (the last one padded) give each flight of its own batch, in order."""
     import numpy as np
 
-    from wingbeat import scenarios
+    from wingbeat.sim import scenarios
     from wingbeat.api import flight_setup
 
     monkeypatch.setenv("WINGBEAT_CACHE_DIR", str(tmp_path))

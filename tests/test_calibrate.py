@@ -1,6 +1,6 @@
 """The identification of b_psi from the paper's Section 4 numbers."""
 
-from wingbeat.calibrate import calibrate_section4
+from wingbeat.analysis.calibrate import calibrate_section4
 from wingbeat.params import load_params
 
 

@@ -132,7 +132,7 @@ def test_the_quick_exit_keeps_what_a_normal_exit_does(argv, status):
 
 def test_divergence_exits_3_with_time_and_state(capsys, monkeypatch):
     """Forcing an unstable step (bypassing the automatic choice) must stop with when and where."""
-    import wingbeat.forcemap as fm
+    import wingbeat.analysis.forcemap as fm
 
     monkeypatch.setattr(fm, "stable_steps", lambda model, k_max, requested: requested)
     code, _, err = run(capsys, "forces", "--k-rot", "1e-3", "--psi0", "0",

@@ -6,8 +6,8 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from wingbeat.controller import (Measurement, Reference, controller_model, hybrid, initial_state, pitch_control,
-                                 roll_attenuation, step)
+from wingbeat.control.mahjoubi2012 import (Measurement, Reference, controller_model, hybrid, initial_state, pitch_control,
+                                              roll_attenuation, step)
 
 deg = math.radians
 

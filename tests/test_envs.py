@@ -8,7 +8,7 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import wingbeat  # noqa: F401  (registers the environments)
-from wingbeat.envs import FlightEnv
+from wingbeat.sim.envs import FlightEnv
 
 
 @pytest.mark.parametrize("env_id", ["wingbeat/Hover-v0", "wingbeat/TargetSeek-v0"])

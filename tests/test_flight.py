@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 import xarray as xr
 
-from wingbeat import flight as F
-from wingbeat import plant as P
-from wingbeat import scenarios as S
-from wingbeat.body import BodyState
+from wingbeat.sim import trim as F
+from wingbeat.sim import plant as P
+from wingbeat.sim import scenarios as S
+from wingbeat.physics.body import BodyState
 from wingbeat.cli import main
 from wingbeat.params import load_params, with_overrides
-from wingbeat.vehicle import Command, VehicleState
+from wingbeat.physics.vehicle import Command, VehicleState
 
 # Acceptance limits are what the model reaches now plus a stated margin: times + 0.25 s (about 6 % of the
 # paper's 4 s), small distances and angles x 1.5.  The measured values are in the comments; the exact

@@ -5,7 +5,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wingbeat.joint import activations, activations_for, impedance, joint_torque, stiffness_from_springs
+from wingbeat.physics.joint import activations, activations_for, impedance, joint_torque, stiffness_from_springs
 from wingbeat.params import Joint
 
 pos = st.floats(1e-4, 1e3)

@@ -64,7 +64,7 @@ def test_help_shows_every_unit(capsys):
 
 
 def test_psi0_below_one_degree_warns(capsys, monkeypatch):
-    import wingbeat.forcemap as fm
+    import wingbeat.analysis.forcemap as fm
 
     monkeypatch.setattr(fm, "point_forces", lambda *a: {"mean_lift_N": 0.0})
     monkeypatch.setenv("WINGBEAT_CACHE_DIR", "off")  # the fake answer must not be kept for later tests
@@ -77,7 +77,7 @@ def test_psi0_below_one_degree_warns(capsys, monkeypatch):
 
 
 def test_forcemap_checks_out_before_computing(tmp_path, capsys, monkeypatch):
-    import wingbeat.forcemap as fm
+    import wingbeat.analysis.forcemap as fm
 
     monkeypatch.setattr(fm, "force_map", lambda *a, **k: pytest.fail("computed the map before checking --out"))
     (tmp_path / "a-file").write_text("")
@@ -99,7 +99,7 @@ def test_results_get_the_users_umask(tmp_path):
 
 def _fake_chunks(monkeypatch, interrupt_at=None):
     """Replace the flights of a study by numbers made from the flight index (no flying)."""
-    import wingbeat.study as st
+    import wingbeat.studies.study as st
 
     def run_chunk(config_json, chunk):
         if chunk == interrupt_at:
@@ -148,7 +148,7 @@ def test_a_study_takes_a_config_file(tmp_path, monkeypatch):
 
 
 def test_a_pairs_flights_do_not_depend_on_the_other_levels():
-    from wingbeat.study import flight_table, make_config
+    from wingbeat.studies.study import flight_table, make_config
 
     def seeds(levels):
         table = flight_table(make_config(kind="noise", scenario="target-seek", runs=3, seed=7,
@@ -160,8 +160,8 @@ def test_a_pairs_flights_do_not_depend_on_the_other_levels():
 
 
 def test_flight_title_says_what_was_flown():
-    from wingbeat.plots import flight_title
-    from wingbeat.scenario_config import make_scenario
+    from wingbeat.figures.plots import flight_title
+    from wingbeat.sim.scenario_config import make_scenario
 
     def title(**fields):
         return flight_title(make_scenario(**fields).model_dump(mode="json"))
@@ -178,8 +178,8 @@ def test_animation_draws_the_wings_where_the_stroke_and_pitch_put_them(tmp_path,
     import xarray as xr
     from PIL import Image
 
-    from wingbeat.animate import _vehicle, animate, wing_pitch
-    from wingbeat.forcemap import point_forces
+    from wingbeat.figures.animate import _vehicle, animate, wing_pitch
+    from wingbeat.analysis.forcemap import point_forces
 
     # phi > 0 sweeps both wings forwards; the left wing is on +y; the chord hangs below the leading edge
     _, wings = _vehicle(params, np.zeros(3), np.zeros(3), math.radians(30), (0.0, 0.0), 1.0)
@@ -209,7 +209,7 @@ def test_a_trajectory_written_without_xarray_reads_back_as_xarray_writes_it(tmp_
     import xarray as xr
 
     from wingbeat.results import write_netcdf
-    from wingbeat.scenarios import Trajectory
+    from wingbeat.sim.scenarios import Trajectory
 
     n = 5
     traj = Trajectory({"position": (("time", "axis"), np.arange(3.0 * n).reshape(n, 3), {"units": "m", "long_name": "p"}),

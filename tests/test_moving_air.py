@@ -6,16 +6,16 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from wingbeat import flight as F
-from wingbeat import scenarios as S
-from wingbeat.aero import span_rule
-from wingbeat.body import BodyState, quaternion_zxy, rotation_matrix
+from wingbeat.sim import trim as F
+from wingbeat.sim import scenarios as S
+from wingbeat.physics.aero import span_rule
+from wingbeat.physics.body import BodyState, quaternion_zxy, rotation_matrix
 from wingbeat.params import load_params, with_dotted
-from wingbeat.planform import Planform
-from wingbeat.plant import Plant, SensorState, sense
-from wingbeat.vehicle import Actuators, AirMotion, Command, VehicleState, flatten, multirate_step, pitch_and_wrench, \
+from wingbeat.physics.planform import Planform
+from wingbeat.sim.plant import Plant, SensorState, sense
+from wingbeat.physics.vehicle import Actuators, AirMotion, Command, VehicleState, flatten, multirate_step, pitch_and_wrench, \
     vehicle_model
-from wingbeat.wind import dryden_series, wind_at, wind_field
+from wingbeat.physics.wind import dryden_series, wind_at, wind_field
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +64,7 @@ def test_galilean_invariance_a_body_carried_by_the_wind_feels_still_air(relative
     """A body moving at w through a wind w feels the wing forces of a body at rest in still air, at any
     attitude, to rounding; flown on, it keeps the same wing pitch, rates and attitude, its velocity w
     apart (to 1e-8: RK4 integrates the body-frame velocity, in which the two differ)."""
-    from wingbeat.vehicle import air_motion, body_wind
+    from wingbeat.physics.vehicle import air_motion, body_wind
 
     model = vehicle_model(relative)
     q = quaternion_zxy(*angles)
@@ -87,7 +87,7 @@ def test_galilean_invariance_a_body_carried_by_the_wind_feels_still_air(relative
 
 
 def test_passive_damping_emerges_and_matches_the_counter_force_estimate(physical):
-    from wingbeat.stability import counter_force_estimate, derivatives
+    from wingbeat.analysis.stability import counter_force_estimate, derivatives
 
     d = derivatives(physical)
     assert d.force_velocity[0, 0] < 0 and d.force_velocity[1, 1] < 0     # dF_x/du, dF_y/dv
@@ -202,7 +202,7 @@ def test_bad_wind_or_sensor_input_is_one_line_and_exit_2(tmp_path, capsys, args,
 
 
 def test_config_sections_set_the_wind_and_sensors(tmp_path):
-    from wingbeat.scenario_config import flight_fields
+    from wingbeat.sim.scenario_config import flight_fields
 
     import tomllib
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wingbeat.params import PlanformTable, Wing
-from wingbeat.planform import Planform, blade_element_constants
+from wingbeat.physics.planform import Planform, blade_element_constants
 
 
 @pytest.mark.parametrize("a", [0.1, 0.27, 0.5])

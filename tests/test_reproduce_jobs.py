@@ -3,7 +3,7 @@
 import os
 from functools import partial
 
-from wingbeat import reproduce
+from wingbeat.report import reproduce
 
 
 def _part(names, out, log):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from wingbeat.cli import main
-from wingbeat.sensitivity import OUTCOMES, VALUES, _sets, _write_variant, make_config, run_sensitivity, run_variant
+from wingbeat.studies.sensitivity import OUTCOMES, VALUES, _sets, _write_variant, make_config, run_sensitivity, run_variant
 
 
 def test_each_variant_scales_one_value():

@@ -7,14 +7,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from wingbeat import power as PW
-from wingbeat import scenarios as S
+from wingbeat.analysis import power as PW
+from wingbeat.sim import scenarios as S
 from wingbeat.api import flight_setup
 from wingbeat.cli import main
 from wingbeat.params import load_params
-from wingbeat.planform import Planform
-from wingbeat.split_cycle import split_cycle_controller
-from wingbeat.wing import cycle_average, periodic_state, stroke, stroke_acceleration, wing_model
+from wingbeat.physics.planform import Planform
+from wingbeat.control.split_cycle import split_cycle_controller
+from wingbeat.physics.wing import cycle_average, periodic_state, stroke, stroke_acceleration, wing_model
 
 PARAMS = load_params()
 MODEL = wing_model(PARAMS)
@@ -92,7 +92,7 @@ def test_split_is_differentiable_in_the_periodic_state():
 def test_configured_per_wing_strokes_reach_the_vehicle():
     """A larger left stroke rolls the vehicle right-wing-down (positive roll), its mirror the other way,
     open loop from the default trim; the common split moves it along x (Eq 34)."""
-    from wingbeat import flight as F
+    from wingbeat.sim import trim as F
 
     hover = flight_setup(PARAMS)
     command = F.hover_command(hover)
@@ -114,7 +114,7 @@ def test_configured_per_wing_strokes_reach_the_vehicle():
 
 def test_stroke_rate_includes_the_changing_shape():
     """phi' of a wing whose amplitude, split and bias are moving through their lags is d phi / dt."""
-    from wingbeat.vehicle import Command, Wing, lagged, vehicle_model, wing_strokes
+    from wingbeat.physics.vehicle import Command, Wing, lagged, vehicle_model, wing_strokes
 
     vm = vehicle_model(PARAMS)
     sides = (Wing(0.1, 2.0, 4e-3, 0.0, 1.0, 0.5), Wing(-0.1, 1.0, 4e-3, 0.0, 1.1, 0.45))
@@ -131,7 +131,7 @@ def test_stroke_rate_includes_the_changing_shape():
 
 
 def test_stroke_shape_lags_are_first_order_step_responses():
-    from wingbeat import flight as F
+    from wingbeat.sim import trim as F
 
     s = flight_setup(PARAMS, "split-cycle")
     cmd = F.hover_command(s)._replace(amplitude=jnp.array([1.2, 0.9]), split=jnp.array([0.45, 0.55]))
@@ -148,7 +148,7 @@ def test_stroke_power_matches_an_independent_blade_element_quadrature():
     psi = 0.3
     arms = PW.stroke_arms(PARAMS)
     t = jnp.linspace(0.0, PERIOD, 4000, endpoint=False)
-    from wingbeat.aero import wing_forces
+    from wingbeat.physics.aero import wing_forces
 
     _, phi_dot = stroke(MODEL, t)
     f = wing_forces(MODEL, jnp.full_like(t, psi), jnp.zeros_like(t), phi_dot)
@@ -201,7 +201,7 @@ def test_muscle_power_is_spring_force_times_input_rate():
     held = PW.muscle_power(j, 3.7e-3, 0.1, 0.0, 0.0, 0.2)
     assert held[0] == 0.0 and held[1] == 0.0
     p1, p2 = PW.muscle_power(j, 3.7e-3, 0.0, 1e-2, 0.0, 0.0)
-    from wingbeat.joint import activations_for, spring_force
+    from wingbeat.physics.joint import activations_for, spring_force
 
     x_c, _ = activations_for(j, 3.7e-3, 0.0)
     expected = spring_force(j, x_c) * 1e-2 / (2 * j.pulley_radius**2 * j.A)
@@ -272,8 +272,8 @@ def test_bad_stroke_input_is_one_line_and_exit_2(tmp_path, monkeypatch, capsys, 
 
 
 def test_flight_title_names_the_controller_and_the_stroke():
-    from wingbeat.plots import flight_title
-    from wingbeat.scenario_config import make_scenario
+    from wingbeat.figures.plots import flight_title
+    from wingbeat.sim.scenario_config import make_scenario
 
     seek = make_scenario(name="target-seek").model_dump(mode="json")
     stroke = PARAMS.stroke.model_dump()

@@ -12,7 +12,7 @@ import pytest
 import xarray as xr
 
 from wingbeat.cli import main
-from wingbeat.study import make_config, run_study
+from wingbeat.studies.study import make_config, run_study
 
 TINY = dict(kind="noise", scenario="hover-takeoff", runs=2, seed=5, duration_s=1.2,
             noise_pos_mm=(0.0, 2.0), noise_ang_deg=(1.0,), chunk_size=2)
@@ -35,7 +35,7 @@ def test_local_dask_cluster_gives_the_in_process_results(tmp_path):
 
 
 def test_a_worker_that_dies_mid_chunk_has_its_chunk_retried(tmp_path, monkeypatch):
-    from wingbeat.study import FAULT_ONCE
+    from wingbeat.studies.study import FAULT_ONCE
 
     marker = tmp_path / "killed-a-worker"
     monkeypatch.setenv(FAULT_ONCE, str(marker))  # inherited by the cluster's worker processes

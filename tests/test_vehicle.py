@@ -7,10 +7,10 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 
-from wingbeat import flight as F
-from wingbeat.body import BodyState, euler_zxy, quaternion_zxy
+from wingbeat.sim import trim as F
+from wingbeat.physics.body import BodyState, euler_zxy, quaternion_zxy
 from wingbeat.params import with_overrides
-from wingbeat.vehicle import LEFT, RIGHT, Command, VehicleState, vehicle_model, wing_wrench
+from wingbeat.physics.vehicle import LEFT, RIGHT, Command, VehicleState, vehicle_model, wing_wrench
 
 
 def test_wing_wrench_matches_a_hand_calculation(params):
@@ -140,7 +140,7 @@ def test_off_trim_stiffness_climbs_or_sinks(trimmed):
 def test_multirate_step_agrees_with_classical_rk4_of_the_whole_vehicle(trimmed):
     from jax import lax
 
-    from wingbeat.vehicle import flatten, rk4_step, unflatten
+    from wingbeat.physics.vehicle import flatten, rk4_step, unflatten
 
     s = trimmed
     vehicle = F.initial_vehicle(s, (0.0, 0.0, 0.0))
@@ -168,7 +168,7 @@ def test_paired_wings_integrate_the_same_vehicle(params, case):
     """Both wings as one (left, right) pair of arrays (what single flights run) against one wing at a
     time (what vmapped batches run): the same formulas, so the same state to rounding."""
     from wingbeat.params import with_dotted
-    from wingbeat.vehicle import flatten, multirate_step, unflatten
+    from wingbeat.physics.vehicle import flatten, multirate_step, unflatten
 
     scanned = case.endswith("scanned")
     case = case.split(",")[0]

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from wingbeat.aero import wing_forces
-from wingbeat.forcemap import force_map, point_forces
+from wingbeat.physics.aero import wing_forces
+from wingbeat.analysis.forcemap import force_map, point_forces
 from wingbeat.params import load_params, with_overrides
-from wingbeat.reproduce import section4_numbers
-from wingbeat.wing import cycle_history_jit, periodic_state_jit, stable_steps, wing_model
+from wingbeat.report.reproduce import section4_numbers
+from wingbeat.physics.wing import cycle_history_jit, periodic_state_jit, stable_steps, wing_model
 
 
 def test_mirror_symmetry_of_the_set_point(params):

@@ -20,27 +20,25 @@ _EXPORTS = {
     "InputError": "errors", "DivergenceError": "errors",
     "cycle_average": "api", "fly": "api", "Flight": "api", "scenario": "api", "hover": "api", "inputs": "api",
     "get_controller": "api", "flight_setup": "api", "flight_wind": "api", "damping": "api",
-    "wind_field": "wind", "WindField": "wind", "wind_at": "wind",
-    "rollout": "plant", "flight_state": "plant", "tick": "plant", "Plant": "plant", "Limits": "plant",
-    "Inputs": "plant", "Impulse": "plant", "NO_IMPULSE": "plant", "Record": "plant", "FlightState": "plant",
-    "clip_command": "plant",
-    "Measurement": "controller", "Reference": "controller", "Mahjoubi2012": "controller",
-    "make_controller": "controller",
-    "Command": "vehicle", "VehicleState": "vehicle",
-    "control_authority": "authority", "averaged_plant": "averaged", "rollout_averaged": "averaged",
-    "fly_averaged": "averaged", "FullAuthority": "full_authority", "FullAuthorityGains": "full_authority",
-    "SplitCycle": "split_cycle", "split_cycle_controller": "split_cycle", "stroke_map": "forcemap",
-    "flight_samples": "power", "cycle_power": "power", "stroke_power": "power", "stroke_arms": "power",
-    "actuator_power": "comparison",
+    "wind_field": "physics.wind", "WindField": "physics.wind", "wind_at": "physics.wind",
+    "rollout": "sim.plant", "flight_state": "sim.plant", "tick": "sim.plant", "Plant": "sim.plant", "Limits": "sim.plant",
+    "Inputs": "sim.plant", "Impulse": "sim.plant", "NO_IMPULSE": "sim.plant", "Record": "sim.plant", "FlightState": "sim.plant",
+    "clip_command": "sim.plant",
+    "Measurement": "control.mahjoubi2012", "Reference": "control.mahjoubi2012", "Mahjoubi2012": "control.mahjoubi2012",
+    "make_controller": "control.mahjoubi2012",
+    "Command": "physics.vehicle", "VehicleState": "physics.vehicle",
+    "control_authority": "analysis.authority", "averaged_plant": "analysis.averaged", "rollout_averaged": "analysis.averaged",
+    "fly_averaged": "analysis.averaged", "FullAuthority": "control.full_authority", "FullAuthorityGains": "control.full_authority",
+    "SplitCycle": "control.split_cycle", "split_cycle_controller": "control.split_cycle", "stroke_map": "analysis.forcemap",
+    "flight_samples": "analysis.power", "cycle_power": "analysis.power", "stroke_power": "analysis.power", "stroke_arms": "analysis.power",
+    "actuator_power": "report.ti_vs_sc",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]
 
 
-_SUBMODULES = {"aero", "api", "body", "cache", "calibrate", "controller", "envs", "errors", "flight", "forcemap",
-               "joint", "params", "planform", "plant", "plots", "results", "scenarios", "sensitivity", "study", "vehicle",
-               "wing", "animate", "wind", "stability", "wind_report", "authority", "averaged", "full_authority",
-               "authority_report", "split_cycle", "power", "comparison"}
+_SUBMODULES = {"api", "cache", "errors", "params", "results",
+               "physics", "control", "sim", "figures", "analysis", "studies", "report"}
 
 
 def __getattr__(name):

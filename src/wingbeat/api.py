@@ -42,7 +42,7 @@ def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | N
     import jax.numpy as jnp
 
     from .params import with_dotted
-    from .wing import WING_PARAMETERS, cycle_average as _cycle_average, stable_steps, wing_model
+    from .physics.wing import WING_PARAMETERS, cycle_average as _cycle_average, stable_steps, wing_model
 
     overrides = dict(overrides or {})
     unknown = sorted(set(overrides) - set(WING_PARAMETERS))
@@ -66,7 +66,7 @@ def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | N
 
 @functools.lru_cache(maxsize=8)
 def _setup(params_json: str, scheme: str):
-    from .flight import setup
+    from .sim.trim import setup
 
     return setup(Params.model_validate_json(params_json), scheme=scheme)
 
@@ -80,7 +80,7 @@ def flight_setup(params: Params, scheme: str = "tunable-impedance"):
 
 def get_controller(name_or_object, params: Params):
     """A controller: a built-in name (``"mahjoubi2012"``), ``"module:factory"``, or the object itself."""
-    from .controller import make_controller
+    from .control.mahjoubi2012 import make_controller
 
     if isinstance(name_or_object, str):
         return make_controller(name_or_object, params)
@@ -116,13 +116,13 @@ class Flight:
 
     def plot(self, path: str | Path | None = None, title: str | None = None):
         """The eight-panel figure of the paper's Figs 13-17: written to ``path`` (PNG), or returned."""
-        from .plots import flight_figure
+        from .figures.plots import flight_figure
 
         return flight_figure(self.trajectory, None if path is None else Path(path), title)
 
     def animate(self, path: str | Path, slow: float = 1.0) -> Path:
         """A GIF of the flight in 3-D (body, wings at stroke and pitch, path, target); ``slow`` > 1 slows it."""
-        from .animate import animate
+        from .figures.animate import animate
 
         return animate(self.dataset, Path(path), slow=slow)
 
@@ -139,7 +139,7 @@ class Flight:
 
 def scenario(name="target-seek", **fields):
     """A validated flight experiment (``wingbeat.scenarios.Scenario``): see its fields for units."""
-    from .scenarios import Scenario, make_scenario
+    from .sim.scenarios import Scenario, make_scenario
 
     if isinstance(name, Scenario):
         return name.model_copy(update=fields) if fields else name
@@ -155,7 +155,7 @@ def fly(params: Params, scenario_or_name="target-seek", controller="mahjoubi2012
     ``noise_ang_deg``, ...); ``seed`` fixes the measurement noise.  ``controller`` is a built-in
     name, ``"module:factory"`` or a controller object (docs/api.md, "Controllers").
     """
-    from .scenarios import fly as fly_scenario, summarize, trajectory
+    from .sim.scenarios import fly as fly_scenario, summarize, trajectory
 
     if seed is not None:
         scenario_fields["seed"] = seed
@@ -168,7 +168,7 @@ def fly(params: Params, scenario_or_name="target-seek", controller="mahjoubi2012
 
 
 def _name(ctrl) -> str:
-    from .scenarios import controller_name
+    from .sim.scenarios import controller_name
 
     return controller_name(ctrl)
 
@@ -180,7 +180,7 @@ def hover(params: Params):
     hover command (``Command``: k_rot [N m/rad] and psi_0 [rad] of each wing, beta [rad]); the vehicle
     hovers trimmed at the origin facing +x.
     """
-    from .flight import hover_command, initial_vehicle, plant
+    from .sim.trim import hover_command, initial_vehicle, plant
 
     s = flight_setup(params)
     return plant(s), hover_command(s), initial_vehicle(s, (0.0, 0.0, 0.0))
@@ -189,7 +189,7 @@ def hover(params: Params):
 def flight_wind(params: Params, scenario_or_name="target-seek", **scenario_fields):
     """The wind field of an experiment (``wingbeat.WindField``, seeded by its seed) for
     ``rollout(..., wind=...)``; None in still air."""
-    from .scenarios import wind
+    from .sim.scenarios import wind
 
     return wind(flight_setup(params), scenario(scenario_or_name, **scenario_fields))
 
@@ -197,14 +197,14 @@ def flight_wind(params: Params, scenario_or_name="target-seek", **scenario_field
 def damping(params: Params):
     """Stroke-averaged derivatives of the wings' wrench in the body's velocity and rates at hover
     (``wingbeat.stability.Derivatives``; with ``aero.body_relative`` on, the flapping counter-force)."""
-    from .stability import derivatives
+    from .analysis.stability import derivatives
 
     return derivatives(flight_setup(params))
 
 
 def inputs(params: Params, scenario_or_name="target-seek", **scenario_fields):
     """Per-tick inputs (targets, pitch references, noise) and the impulse of an experiment, for rollout."""
-    from .scenarios import flight_inputs, impulse
+    from .sim.scenarios import flight_inputs, impulse
 
     sc = scenario(scenario_or_name, **scenario_fields)
     s = flight_setup(params)

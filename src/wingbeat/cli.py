@@ -68,7 +68,7 @@ def forces(
     name = cache.key("forces", p.model_dump(mode="json"), k_rot, psi0)  # the source too: never a stale one
     out = cache.load("forces", name)
     if out is None:  # the same question again is answered from the cache, without importing JAX
-        from .forcemap import point_forces
+        from .analysis.forcemap import point_forces
 
         out = point_forces(p, k_rot, psi0)
         cache.store("forces", name, out)
@@ -121,7 +121,7 @@ def forcemap(
     p = _params(preset, config, set_)
     _writable(out)  # before the map is computed, not after
     _warn_small_psi0(psis)
-    from .forcemap import force_map
+    from .analysis.forcemap import force_map
     from .results import write_netcdf
 
     ds = force_map(p, ks, psis)
@@ -146,7 +146,7 @@ def _stroke_map(out: Path, k_rot, psi0, split_cycle, amplitude_deg, preset, conf
     psi0_deg = _single_number(psi0, "--psi0")
     p = _params(preset, config, set_)
     _writable(out)
-    from .forcemap import stroke_map
+    from .analysis.forcemap import stroke_map
     from .results import write_netcdf
 
     ds = stroke_map(p, splits, amplitudes, p.split_cycle.k_rot if k is None else k, 0.0 if psi0_deg is None else psi0_deg)
@@ -185,7 +185,7 @@ def plot_forcemap(
         raise InputError(f"FILE: no such file {str(file)!r}")
     import xarray as xr
 
-    from .plots import forcemap_figures
+    from .figures.plots import forcemap_figures
 
     try:
         ds = xr.load_dataset(file)
@@ -193,7 +193,7 @@ def plot_forcemap(
         raise InputError(f"FILE: cannot read {str(file)!r} as netCDF ({type(exc).__name__})") from None
     missing = {"mean_lift_per_weight", "mean_thrust_per_weight"} - set(ds.data_vars)
     if not missing and set(ds.dims) == {"split", "amplitude"}:  # forcemap --split-cycle
-        from .plots import stroke_map_figure
+        from .figures.plots import stroke_map_figure
 
         typer.echo(f"wrote {stroke_map_figure(ds, (out or file.parent) / (file.stem + '.png'))}")
         return
@@ -208,7 +208,7 @@ def calibrate(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_
               fit_j: Annotated[bool, typer.Option("--fit-J", help="fit J_psi too (it drifts to the quasi-static limit)")] = False) -> None:
     """Fit b_psi (and J_psi) to the paper's Section 4 numbers, other parameters as given."""
     p = _params(preset, config, set_)
-    from .calibrate import calibrate_section4
+    from .analysis.calibrate import calibrate_section4
 
     try:
         cal = calibrate_section4(p, fit_J=fit_j)
@@ -253,7 +253,7 @@ def _flight_config(config: Optional[Path]) -> dict:
         return {}  # a missing file is reported by the parameters
     import tomllib
 
-    from .scenario_config import flight_fields
+    from .sim.scenario_config import flight_fields
 
     try:
         return flight_fields(tomllib.loads(config.read_text()))
@@ -290,7 +290,7 @@ def fly(
 
     Wind and sensors come from the options or from the [wind] and [sensors] sections of --config."""
     from .api import fly as fly_flight, get_controller
-    from .scenario_config import SCENARIOS, make_scenario
+    from .sim.scenario_config import SCENARIOS, make_scenario
 
     if scenario not in SCENARIOS:
         raise InputError(f"SCENARIO: unknown scenario {scenario!r} (known: {', '.join(SCENARIOS)})")
@@ -339,7 +339,7 @@ KeepOpt = Annotated[bool, typer.Option("--keep-trajectories", help="also keep ev
 
 def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_file: Optional[Path],
                keep_trajectories: bool = False, **fields) -> None:
-    from .study import make_config, run_study
+    from .studies.study import make_config, run_study
 
     if workers is not None and workers < 1:
         raise InputError(f"--workers: need at least 1 worker (got {workers})")
@@ -384,7 +384,7 @@ def study_noise(
     keep_trajectories: KeepOpt = False,
 ) -> None:
     """Success rate of seeded noisy flights over a grid of noise levels (Section 7.4 at scale)."""
-    from .study import parse_levels
+    from .studies.study import parse_levels
 
     _run_study(ctx, out, workers, scheduler, force, config, keep_trajectories, kind="noise", scenario=scenario, runs=runs, seed=seed,
                duration_s=duration, noise_pos_mm=parse_levels(noise_pos, "--noise-pos"),
@@ -403,7 +403,7 @@ def study_perturbation(
     force: ForceOpt = False, chunk_size: ChunkOpt = 32, keep_trajectories: KeepOpt = False,
 ) -> None:
     """Recovery from 7 ms impulses of random size and direction at t = 1 s (Section 7.5 at scale)."""
-    from .study import parse_span
+    from .studies.study import parse_span
 
     _run_study(ctx, out, workers, scheduler, force, config, keep_trajectories, kind="perturbation", scenario="perturbation", runs=runs, seed=seed,
                duration_s=duration, impulse_force_N=parse_span(impulse_force, "--impulse-force"),
@@ -429,7 +429,7 @@ def study_wind(
     force: ForceOpt = False, chunk_size: ChunkOpt = 32,
 ) -> None:
     """Success (and hold within 5 cm) over gust peak or turbulence intensity and direction."""
-    from .study import parse_levels
+    from .studies.study import parse_levels
 
     if (gust is None) == (turbulence is None):
         raise InputError("--gust, --turbulence: give one of them (the levels to study)")
@@ -453,7 +453,7 @@ def sensitivity(
     force: ForceOpt = False,
 ) -> None:
     """Section 7 outcomes with each unprinted or chosen value scaled down and up: table.md and tornado.png."""
-    from .sensitivity import make_config, run_sensitivity
+    from .studies.sensitivity import make_config, run_sensitivity
 
     if workers is not None and workers < 1:
         raise InputError(f"--workers: need at least 1 worker (got {workers})")
@@ -474,7 +474,7 @@ def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")]
     if jobs is not None and jobs < 1:
         raise InputError(f"--jobs: need at least 1 worker process (got {jobs})")
     _writable(out / "report.md")
-    from .reproduce import default_jobs, run
+    from .report.reproduce import default_jobs, run
 
     run(out, log=lambda msg: typer.echo(msg, err=True), jobs=default_jobs() if jobs is None else jobs)
 
@@ -488,7 +488,7 @@ def authority(
     """Control authority at the hover trim: the cycle-mean wrench Jacobian over the five inputs, its SVD."""
     if out is not None:
         _writable(out / "authority.json")
-    from .authority import attainable_figure, control_authority, text
+    from .analysis.authority import attainable_figure, control_authority, text
 
     p = _params(preset, config, set_)
     result = control_authority(p)

@@ -21,8 +21,8 @@ def register() -> None:
 
     for env_id, single, vector in ENVS:
         if env_id not in registry:
-            gym_register(id=env_id, entry_point=f"wingbeat.envs:{single}",
-                         vector_entry_point=f"wingbeat.envs:{vector}")
+            gym_register(id=env_id, entry_point=f"wingbeat.sim.envs:{single}",
+                         vector_entry_point=f"wingbeat.sim.envs:{vector}")
 
 
 class _AfterImport(importlib.abc.MetaPathFinder):

@@ -1,0 +1,1 @@
+"""Analyses: force maps, control authority, the stroke-averaged model, stability, power, calibration."""

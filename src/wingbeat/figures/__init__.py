@@ -1,0 +1,1 @@
+"""Figures (matplotlib, PNG) and animations of force maps, flights and studies."""

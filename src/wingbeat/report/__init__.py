@@ -1,0 +1,1 @@
+"""The paper reproduction (`wingbeat reproduce`) and its report, one module per report section."""

@@ -1,0 +1,1 @@
+"""Flights: the plant and its rollout, the hover trim, scenarios, Gymnasium environments."""

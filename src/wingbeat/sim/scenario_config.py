@@ -1,0 +1,123 @@
+"""What a flight experiment of Section 7 is, as validated data (light: no JAX, no xarray).
+
+A scenario fixes what happens when (targets, pitch references, an impulse), the air the vehicle
+flies through (steady wind, a 1-cosine gust, Dryden turbulence) and what the controller's sensors
+do (white noise with a seed, a constant bias, latency, a sample rate); :mod:`wingbeat.scenarios`
+flies it.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Literal
+
+from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
+
+from ..errors import validated
+
+SCENARIOS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation")
+DEFAULT_TARGET = {"hover-takeoff": (0.0, 0.0, 1.0), "pitch-tracking": (0.0, 0.0, 0.0),
+                  "target-seek": (1.0, 1.0, 1.0), "perturbation": (0.0, 0.0, 0.0)}
+PITCH_STEPS = ((1.0, 2.0), (2.0, 4.0), (3.0, 2.0), (4.0, -2.0), (5.0, 0.0))  # (time s, pitch deg)
+# Section 7.5: a 7 ms blow from the right-front (body frame: pushing back and to the left), with a
+# torque that jumps roll, pitch and yaw by about 2 deg each.
+IMPULSE_FORCE = (-0.1414, 0.1414, 0.0)
+IMPULSE_TORQUE = (-0.0173, -0.0173, 0.0173)
+
+
+class Scenario(BaseModel):
+    """One flight experiment.  Times in s, positions in m, noise in mm and deg (standard deviations)."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+    name: Literal["hover-takeoff", "pitch-tracking", "target-seek", "perturbation"]
+    duration_s: float = Field(6.0, gt=0, le=600)
+    event_time_s: float = Field(1.0, ge=0)
+    target_m: tuple[float, float, float] | None = None
+    pitch_steps: tuple[tuple[float, float], ...] | None = None
+    noise_pos_mm: float = Field(0.0, ge=0, le=1000)
+    noise_ang_deg: float = Field(0.0, ge=0, le=90)
+    seed: int = Field(0, ge=0)
+    impulse_force_N: tuple[float, float, float] = IMPULSE_FORCE
+    impulse_torque_Nm: tuple[float, float, float] = IMPULSE_TORQUE
+    impulse_duration_s: float = Field(7e-3, ge=0, le=1)
+    # moving air (world frame, m/s; wingbeat.wind)
+    wind_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gust_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    gust_start_s: float = Field(1.0, ge=0)
+    gust_length_s: float = Field(0.5, gt=0)
+    turbulence_m_s: float = Field(0.0, ge=0, le=20)
+    turbulence_scale_m: float = Field(1.0, gt=0, le=1000)
+    turbulence_speed_m_s: float = Field(1.0, gt=0, le=100)
+    turbulence_heading_deg: float = Field(0.0, ge=-360, le=360)  # where the frozen field travels, without steady wind
+    # sensors (applied only to what the controller sees)
+    latency_s: float = Field(0.0, ge=0, le=1)
+    sensor_rate_hz: float | None = Field(None, gt=0)
+    bias_pos_mm: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    bias_ang_deg: tuple[float, float, float] = (0.0, 0.0, 0.0)
+
+    @field_validator("target_m")
+    @classmethod
+    def _near(cls, v):
+        if v is not None and (not all(map(math.isfinite, v)) or math.dist(v, (0, 0, 0)) > 100):
+            raise ValueError("target must be finite and within 100 m of the start")
+        return v
+
+    @model_validator(mode="after")
+    def _defaults(self) -> Scenario:
+        values = [self.duration_s, self.event_time_s, *self.impulse_force_N, *self.impulse_torque_Nm]
+        if not all(map(math.isfinite, values)):
+            raise ValueError("times, forces and torques must be finite")
+        for name in ("wind_m_s", "gust_m_s", "bias_pos_mm", "bias_ang_deg"):
+            if not all(map(math.isfinite, getattr(self, name))):
+                raise ValueError(f"{name} must be three finite numbers")
+        if any(self.gust_m_s) and self.gust_start_s + self.gust_length_s > self.duration_s:
+            raise ValueError(f"gust_start_s + gust_length_s = {self.gust_start_s + self.gust_length_s:g} s: the gust "
+                             f"must end within the flight (duration_s = {self.duration_s:g} s)")
+        if self.target_m is None:
+            object.__setattr__(self, "target_m", DEFAULT_TARGET[self.name])
+        if self.pitch_steps is None:
+            object.__setattr__(self, "pitch_steps", PITCH_STEPS if self.name == "pitch-tracking" else ())
+        for _, pitch in self.pitch_steps:
+            if abs(pitch) > 30:
+                raise ValueError("pitch references must stay within +-30 deg")
+        return self
+
+    @property
+    def has_impulse(self) -> bool:
+        return self.name == "perturbation"
+
+    @property
+    def has_wind(self) -> bool:
+        return any(self.wind_m_s) or any(self.gust_m_s) or self.turbulence_m_s > 0
+
+
+# The [wind] and [sensors] sections of a flight's TOML file: their keys and the Scenario fields they set.
+FLIGHT_SECTIONS = {
+    "wind": {"steady_m_s": "wind_m_s", "gust_m_s": "gust_m_s", "gust_start_s": "gust_start_s",
+             "gust_length_s": "gust_length_s", "turbulence_m_s": "turbulence_m_s",
+             "turbulence_scale_m": "turbulence_scale_m", "turbulence_speed_m_s": "turbulence_speed_m_s"},
+    "sensors": {"latency_s": "latency_s", "rate_hz": "sensor_rate_hz", "bias_pos_mm": "bias_pos_mm",
+                "bias_ang_deg": "bias_ang_deg"},
+}
+
+
+def flight_fields(data: dict) -> dict:
+    """Scenario fields from the [wind] and [sensors] sections of a parsed TOML file (others ignored)."""
+    from ..errors import InputError
+
+    out = {}
+    for section, keys in FLIGHT_SECTIONS.items():
+        table = data.get(section, {})
+        if not isinstance(table, dict):
+            raise InputError(f"[{section}]: must be a table of {', '.join(keys)}")
+        for key, value in table.items():
+            if key not in keys:
+                raise InputError(f"[{section}] {key}: unknown key (known: {', '.join(keys)})")
+            out[keys[key]] = tuple(value) if isinstance(value, list) else value
+    return out
+
+
+def make_scenario(names: dict[str, str] | None = None, **fields) -> Scenario:
+    """A validated :class:`Scenario`; a bad field is an InputError naming it (or ``names[field]``) and its rule."""
+    return validated(Scenario, fields, names)

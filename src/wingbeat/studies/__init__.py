@@ -1,0 +1,1 @@
+"""Studies of many flights: Monte Carlo robustness and parameter sensitivity, batched, resumable."""
