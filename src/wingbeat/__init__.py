@@ -2,7 +2,8 @@
 
 The public API (docs/api.md) is imported lazily, so that ``import wingbeat`` and the command line
 start without loading JAX; the physics is written for 64-bit floats, which JAX is told before it
-is first imported.
+is first imported.  The import paths of before the package was put in folders (``wingbeat.scenarios``,
+...) still work, with a DeprecationWarning naming the new one (``wingbeat._moved``).
 """
 
 import os
@@ -42,7 +43,10 @@ _SUBMODULES = {"api", "cache", "errors", "params", "results",
 
 
 def __getattr__(name):
-    if name in _SUBMODULES:  # wingbeat.scenarios and friends without importing them first
+    moved = _moved_attribute(name)  # an old module path (``from wingbeat import scenarios``), with its warning
+    if moved is not None:
+        return moved
+    if name in _SUBMODULES:  # wingbeat.sim and friends without importing them first
         import importlib
 
         return importlib.import_module(f".{name}", __name__)
@@ -59,6 +63,8 @@ def __dir__():
     return __all__
 
 
+from ._moved import attribute as _moved_attribute, install as _install_moved  # noqa: E402
 from .gym_registration import when_gymnasium_loads as _when_gymnasium_loads  # noqa: E402
 
+_install_moved()
 _when_gymnasium_loads()
