@@ -67,3 +67,22 @@ def test_patching_through_an_old_path_patches_the_module(monkeypatch):
         old = importlib.import_module("wingbeat.scenarios")
     monkeypatch.setattr(old, "ticks", lambda *a: "patched")
     assert scenarios.ticks() == "patched"
+
+
+def test_the_source_fingerprint_sees_an_edit_in_any_folder(tmp_path):
+    """The cache's code hash covers the modules in the folders, not only those at the top."""
+    import shutil
+
+    shutil.copytree(Path(wingbeat.__file__).parent, tmp_path / "wingbeat",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    code = "from wingbeat.cache import source_fingerprint; print(source_fingerprint())"
+
+    def fingerprint():
+        return subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True,
+                              env={"PYTHONPATH": str(tmp_path), "PATH": ""}).stdout
+
+    before = fingerprint()
+    assert fingerprint() == before
+    with open(tmp_path / "wingbeat" / "physics" / "wing.py", "a") as f:
+        f.write("# an edit\n")
+    assert fingerprint() != before

@@ -36,10 +36,12 @@ def folder() -> Path | None:
 
 @functools.lru_cache(maxsize=1)
 def source_fingerprint() -> str:
-    """A hash of the package's own source files: an edited integrator never reuses a stale entry."""
+    """A hash of the package's own source files, in every folder: an edited integrator never reuses a
+    stale entry.  Each file's path (relative, sorted) and contents: the same on every machine."""
     digest = hashlib.sha256()
-    for path in sorted(Path(__file__).parent.glob("*.py")):
-        digest.update(path.read_bytes())
+    package = Path(__file__).parent
+    for path in sorted(package.rglob("*.py"), key=lambda p: p.relative_to(package).as_posix()):
+        digest.update(path.relative_to(package).as_posix().encode() + b"\0" + path.read_bytes())
     return digest.hexdigest()[:16]
 
 
