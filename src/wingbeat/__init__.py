@@ -25,7 +25,7 @@ _EXPORTS = {
     "rollout": "sim.plant", "flight_state": "sim.plant", "tick": "sim.plant", "Plant": "sim.plant", "Limits": "sim.plant",
     "Inputs": "sim.plant", "Impulse": "sim.plant", "NO_IMPULSE": "sim.plant", "Record": "sim.plant", "FlightState": "sim.plant",
     "clip_command": "sim.plant",
-    "Measurement": "control.mahjoubi2012", "Reference": "control.mahjoubi2012", "Mahjoubi2012": "control.mahjoubi2012",
+    "Measurement": "control.protocol", "Reference": "control.protocol", "Mahjoubi2012": "control.mahjoubi2012",
     "make_controller": "control.mahjoubi2012",
     "Command": "physics.vehicle", "VehicleState": "physics.vehicle",
     "control_authority": "analysis.authority", "averaged_plant": "analysis.averaged", "rollout_averaged": "analysis.averaged",

@@ -95,7 +95,9 @@ def get_controller(name_or_object, params: Params):
 
 def scheme_of(controller) -> str:
     """The vehicle a controller flies: "tunable-impedance", or the "split-cycle" one it declares (``scheme``)."""
-    return getattr(controller, "scheme", "tunable-impedance")
+    from .control.protocol import scheme_of
+
+    return scheme_of(controller)
 
 
 @dataclasses.dataclass

@@ -32,7 +32,7 @@ from jax import lax
 
 from .authority import MIRROR, harmonic_basis, trim_inputs, wing_steps, wing_table, wrench as exact_wrench
 from ..physics.body import BodyModel, BodyState, euler_zxy, newton_euler, rotation_matrix
-from ..control.mahjoubi2012 import Reference
+from ..control.protocol import Reference
 from ..params import Params
 from ..sim.plant import (CRASH_NONE, NO_IMPULSE, FlightState, Impulse, Inputs, Limits, Record, _controller_step,
                          _crash_code, clip_command, measure)

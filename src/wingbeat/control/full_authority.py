@@ -31,7 +31,7 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .mahjoubi2012 import Measurement, Reference, stroke_average
+from .protocol import Measurement, Reference, stroke_average
 from ..analysis.authority import harmonic_basis
 from ..analysis.averaged import WrenchMap, mean_wrench, wing_coefficients
 from ..params import Params
@@ -276,7 +276,7 @@ def full_authority(params: Params, gains: FullAuthorityGains | None = None) -> F
 
     from ..api import flight_setup
     from ..analysis.averaged import wrench_map
-    from .mahjoubi2012 import samples_per_cycle
+    from .protocol import samples_per_cycle
 
     c, b = params.controller, params.body
     psi0, beta = math.radians(c.psi0_max_deg), math.radians(c.beta_max_deg)

@@ -28,6 +28,7 @@ import jax.numpy as jnp
 
 from ..params import Params
 from ..physics.vehicle import Command
+from .protocol import Measurement, Reference, samples_per_cycle, stroke_average
 
 
 class ControllerModel(NamedTuple):
@@ -63,11 +64,6 @@ class ControllerModel(NamedTuple):
     steer_radius: float
 
 
-def samples_per_cycle(params: Params) -> int:
-    """Control samples per stroke cycle: the window of the speed estimate (4 at 100 Hz / 25 Hz)."""
-    return max(1, round(params.controller.rate_hz / params.stroke.frequency_hz))
-
-
 def controller_model(params: Params) -> ControllerModel:
     """The controller's constants in SI and radians: each field from the parameter of that name,
     or from ``<name>_deg`` converted."""
@@ -88,21 +84,6 @@ class ControllerState(NamedTuple):
     steering: jnp.ndarray        # thrust controller steering
     roll: jnp.ndarray            # roll low-passed for Eq 38 [rad]
     past: jnp.ndarray            # the last stroke cycle's measurements (position, angles), oldest first, (n, 6)
-
-
-class Measurement(NamedTuple):
-    """What the sensors give a controller at one tick (docs/api.md, "Controllers")."""
-
-    position: jnp.ndarray    # world position of the CoM [m], noisy when asked
-    angles: jnp.ndarray      # Tait-Bryan ZXY (roll, pitch, yaw) [rad], noisy when asked
-    time: jnp.ndarray = 0.0  # time since the start of the flight [s]
-
-
-class Reference(NamedTuple):
-    """What a controller is asked to do at one tick."""
-
-    target: jnp.ndarray    # world position [m]
-    pitch: jnp.ndarray     # body pitch [rad]
 
 
 class Diagnostics(NamedTuple):
@@ -150,16 +131,6 @@ def roll_attenuation(model: ControllerModel, roll):
     gamma = jnp.maximum(0.0, 1.0 - model.eta * jnp.abs(roll))
     left_down = roll < 0  # roll > 0 lifts the left (+y) side
     return gamma, jnp.stack([jnp.where(left_down, gamma, 1.0), jnp.where(left_down, 1.0, gamma)])
-
-
-def stroke_average(past, m: Measurement):
-    """The window of the last stroke cycle's measurements and its mean (angles unwrapped about the newest)."""
-    newest = jnp.concatenate([m.position, m.angles])
-    window = jnp.concatenate([past[1:], newest[None]], axis=0)
-    offset = window - newest
-    offset = offset.at[:, 3:].set(jnp.angle(jnp.exp(1j * offset[:, 3:])))  # wrap angle differences
-    mean = newest + offset.mean(axis=0)
-    return window, mean
 
 
 def step(model: ControllerModel, s: ControllerState, m: Measurement, ref: Reference):

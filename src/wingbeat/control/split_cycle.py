@@ -114,7 +114,7 @@ GAINS = FullAuthorityGains(roll_wn=18.0, roll_zeta=1.0, lat_wn=0.8)
 def split_cycle_controller(params: Params, gains: FullAuthorityGains | None = None) -> SplitCycle:
     """The SC controller for these parameters (the factory ``--controller split-cycle`` calls)."""
     from ..api import flight_setup
-    from .mahjoubi2012 import samples_per_cycle
+    from .protocol import samples_per_cycle
 
     c, b, sc = params.controller, params.body, params.split_cycle
     s = flight_setup(params, "split-cycle")

@@ -79,7 +79,7 @@ class FlightEnv:
                  noise_ang_deg: float = 0.0, box_m: float = 2.0, target_range_m: float = 1.0,
                  start_speed_mps: float | None = None, start_tilt_deg: float | None = None):
         from ..api import hover
-        from ..control.mahjoubi2012 import samples_per_cycle
+        from ..control.protocol import samples_per_cycle
         from ..errors import InputError
 
         if task not in ("hover", "target-seek"):

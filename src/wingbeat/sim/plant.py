@@ -29,7 +29,7 @@ import jax.numpy as jnp
 from jax import lax
 
 from ..physics.body import euler_zxy, rotation_matrix
-from ..control.mahjoubi2012 import Measurement, Reference
+from ..control.protocol import Measurement, Reference
 from ..errors import InputError
 from ..physics.vehicle import Command, VehicleModel, VehicleState, flatten, multirate_step, unflatten
 from ..physics.wind import WindField, gust, turbulence

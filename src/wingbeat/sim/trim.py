@@ -25,7 +25,8 @@ from jax import lax
 
 from .. import cache
 from ..physics.body import BodyState, euler_zxy, quaternion_zxy, rotation_matrix
-from ..control.mahjoubi2012 import ControllerModel, controller_model, samples_per_cycle
+from ..control.mahjoubi2012 import ControllerModel, controller_model
+from ..control.protocol import samples_per_cycle
 from ..errors import InputError
 from ..params import Params
 from .plant import Limits, Plant
@@ -281,8 +282,8 @@ def _trim_from_json(d: dict) -> Trim:
 SHIPPED_TRIMS = "trims.json"  # in wingbeat/presets: the default preset's trim, written by `make trims`
 SHIPPED_PRESETS = (("mahjoubi2012", "tunable-impedance"),)  # what `wingbeat fly` flies unless told otherwise
 # the modules a trim is computed by: a shipped trim is used only while they are as `make trims` read them
-TRIM_SOURCES = ("physics/aero", "physics/body", "control/mahjoubi2012", "sim/trim", "physics/joint", "params",
-                "physics/planform", "physics/vehicle", "physics/wing")  # relative to the package folder
+TRIM_SOURCES = ("physics/aero", "physics/body", "control/mahjoubi2012", "control/protocol", "sim/trim", "physics/joint",
+                "params", "physics/planform", "physics/vehicle", "physics/wing")  # relative to the package folder
 
 
 def _trim_parts(s: Setup, params: Params) -> tuple:
