@@ -5,7 +5,7 @@ import pytest
 
 from wingbeat.analysis import averaged as av
 from wingbeat.api import flight_setup
-from wingbeat.control.mahjoubi2012 import make_controller
+from wingbeat.control.registry import make_controller
 from wingbeat.control.full_authority import FullAuthority, directions, hover_roll, roll_scores, seek_scores
 from wingbeat.sim.scenario_config import make_scenario
 from wingbeat.sim.scenarios import fly_batch

@@ -26,7 +26,7 @@ _EXPORTS = {
     "Inputs": "sim.plant", "Impulse": "sim.plant", "NO_IMPULSE": "sim.plant", "Record": "sim.plant", "FlightState": "sim.plant",
     "clip_command": "sim.plant",
     "Measurement": "control.protocol", "Reference": "control.protocol", "Mahjoubi2012": "control.mahjoubi2012",
-    "make_controller": "control.mahjoubi2012",
+    "make_controller": "control.registry",
     "Command": "physics.vehicle", "VehicleState": "physics.vehicle",
     "control_authority": "analysis.authority", "averaged_plant": "analysis.averaged", "rollout_averaged": "analysis.averaged",
     "fly_averaged": "analysis.averaged", "FullAuthority": "control.full_authority", "FullAuthorityGains": "control.full_authority",

@@ -26,7 +26,7 @@ MOVED: dict[str, str | tuple[str, ...]] = {
     "wingbeat.body": "wingbeat.physics.body",
     "wingbeat.vehicle": "wingbeat.physics.vehicle",
     "wingbeat.wind": "wingbeat.physics.wind",
-    "wingbeat.controller": ("wingbeat.control.mahjoubi2012", "wingbeat.control.protocol"),
+    "wingbeat.controller": ("wingbeat.control.mahjoubi2012", "wingbeat.control.protocol", "wingbeat.control.registry"),
     "wingbeat.full_authority": "wingbeat.control.full_authority",
     "wingbeat.split_cycle": "wingbeat.control.split_cycle",
     "wingbeat.plant": "wingbeat.sim.plant",

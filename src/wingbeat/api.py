@@ -80,17 +80,9 @@ def flight_setup(params: Params, scheme: str = "tunable-impedance"):
 
 def get_controller(name_or_object, params: Params):
     """A controller: a built-in name (``"mahjoubi2012"``), ``"module:factory"``, or the object itself."""
-    from .control.mahjoubi2012 import make_controller
+    from .control.registry import get_controller
 
-    if isinstance(name_or_object, str):
-        return make_controller(name_or_object, params)
-    if isinstance(name_or_object, type) or (callable(name_or_object) and not hasattr(name_or_object, "step")):
-        raise InputError(f"controller: got {getattr(name_or_object, '__name__', name_or_object)!r}, a class or "
-                         "function: pass the controller itself (e.g. factory(params)) or 'module:factory'")
-    if not (callable(getattr(name_or_object, "init", None)) and callable(getattr(name_or_object, "step", None))):
-        raise InputError(f"controller: {type(name_or_object).__name__} has no init(trim, start) and "
-                         "step(state, measurement, reference)")
-    return name_or_object
+    return get_controller(name_or_object, params)
 
 
 def scheme_of(controller) -> str:

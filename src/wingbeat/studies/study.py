@@ -194,7 +194,7 @@ def run_chunk(config_json: str, chunk: int, keep_trajectories: bool = False) -> 
     if marker and not os.path.exists(marker):  # fault injection for the tests: a worker dies mid-chunk
         Path(marker).write_text(str(chunk))
         os._exit(1)
-    from ..control.mahjoubi2012 import make_controller
+    from ..control.registry import make_controller
 
     from ..api import scheme_of
 
@@ -309,7 +309,7 @@ def controller_fingerprint(config: StudyConfig, params) -> str:
     import inspect
     import sys
 
-    from ..control.mahjoubi2012 import make_controller
+    from ..control.registry import make_controller
 
     controller = make_controller(config.controller, params)  # also checks that it can be built
     text = repr(controller)
