@@ -64,18 +64,13 @@ def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | N
                           max_cycles=n.max_cycles, tol=n.periodic_tol)
 
 
-@functools.lru_cache(maxsize=8)
-def _setup(params_json: str, scheme: str):
-    from .sim.trim import setup
-
-    return setup(Params.model_validate_json(params_json), scheme=scheme)
-
-
 def flight_setup(params: Params, scheme: str = "tunable-impedance"):
     """The trimmed flight setup of these parameters, computed once per process.
 
     ``scheme="split-cycle"``: the split-cycle vehicle (passive joints, a stroke actuator per wing)."""
-    return _setup(params.model_dump_json(), scheme)
+    from .sim.trim import flight_setup
+
+    return flight_setup(params, scheme)
 
 
 def get_controller(name_or_object, params: Params):

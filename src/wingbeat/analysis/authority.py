@@ -108,7 +108,7 @@ def authority(params: Params, setup=None) -> Authority:
     The SVD is of the Jacobian scaled to body weights per full actuator half range, so that the
     singular values compare unlike inputs and outputs.  The sixth, left-null direction of the
     scaled Jacobian is the wrench combination that TI cannot command at all near hover."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
 
     s = flight_setup(params) if setup is None else setup
     u0 = trim_inputs(s.trim)
@@ -147,7 +147,7 @@ def attainable(params: Params, setup=None, n_joint: int = 9, n_beta: int = 13) -
 
     Each wing on an n_joint x n_joint grid of (k_rot, psi_0), every pairing of the two wings, and
     n_beta stroke biases: from one table of left-wing harmonics (the right wing mirrors it)."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
 
     s = flight_setup(params) if setup is None else setup
     c = params.controller
@@ -209,7 +209,7 @@ def attainable_figure(params: Params, path, trim_wrench, setup=None, grid: dict 
     import matplotlib.pyplot as plt
     from scipy.spatial import ConvexHull
 
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from ..figures.plots import _save
 
     s = flight_setup(params) if setup is None else setup

@@ -80,7 +80,7 @@ def wrench_map(params: Params, shape=MAP_SHAPE) -> WrenchMap:
 
 @lru_cache(maxsize=4)
 def _wrench_map(params_json: str, shape) -> WrenchMap:
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
 
     params = Params.model_validate_json(params_json)
     setup = flight_setup(params)
@@ -100,7 +100,7 @@ def map_error(params: Params, shape=MAP_SHAPE) -> dict:
 
     Largest |error| of each wrench component over the cells, for the wrench of one wing at beta = 0
     and at +-beta_max, in units of the weight (forces) and weight x R_0 (moments)."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from .authority import WRENCH, scales
 
     s = flight_setup(params)
@@ -135,7 +135,7 @@ class AveragedPlant:
 
 def averaged_plant(params: Params, setup=None, steps_per_tick: int = 1) -> AveragedPlant:
     """The averaged counterpart of ``flight.plant(setup)``: same body, limits, lags and control period."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from ..sim.trim import plant
 
     s = flight_setup(params) if setup is None else setup
@@ -247,7 +247,7 @@ def fly_averaged(params: Params, scenarios, controller=None, setup=None) -> Reco
 
     Starts at rest at the origin, the actuators at the full model's trim; a list runs batched.
     Returns numpy Records (a leading flight axis for a list)."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from ..sim.trim import hover_command
     from ..sim.scenarios import flight_inputs, impulse, paper_controller
 
@@ -264,7 +264,7 @@ def fly_averaged(params: Params, scenarios, controller=None, setup=None) -> Reco
 
 def exact_mean_wrench(params: Params, u, setup=None):
     """The exact (untabulated) cycle-mean wrench at inputs u, with the map's offset: for checks."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
 
     s = flight_setup(params) if setup is None else setup
     return np.asarray(exact_wrench(s.vehicle, jnp.asarray(u, float), wing_steps(s))) + np.asarray(wrench_map(params).offset)

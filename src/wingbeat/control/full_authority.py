@@ -274,7 +274,7 @@ def full_authority(params: Params, gains: FullAuthorityGains | None = None) -> F
     """The controller for these parameters (the factory ``--controller full-authority`` calls)."""
     import math
 
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from ..analysis.averaged import wrench_map
     from .protocol import samples_per_cycle
 
@@ -310,7 +310,8 @@ def seek_scores(rec, targets, dt: float) -> dict:
 
 def hover_roll(params: Params, controller, roll_deg: float = 2.0, duration_s: float = 3.0, averaged: bool = False):
     """Hovering at the origin, started with ``roll_deg`` of roll (full model, or the averaged one): Record."""
-    from ..api import flight_setup, scheme_of
+    from ..sim.trim import flight_setup
+    from .protocol import scheme_of
     from ..analysis.averaged import averaged_plant, hover_state, rollout_averaged
     from ..physics.body import _multiply, quaternion_zxy
     from ..sim.trim import hover_command, initial_vehicle, plant

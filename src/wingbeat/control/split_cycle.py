@@ -59,7 +59,7 @@ def trim_inputs(trim) -> np.ndarray:
 
 def jacobian(params: Params, setup=None) -> tuple[np.ndarray, np.ndarray]:
     """The trim inputs u0 (5,) and d(F_x, F_z, M_x, M_y, M_z) / du there (5, 5); cached on disk."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
 
     s = flight_setup(params, "split-cycle") if setup is None else setup
     u0 = trim_inputs(s.trim)
@@ -113,7 +113,7 @@ GAINS = FullAuthorityGains(roll_wn=18.0, roll_zeta=1.0, lat_wn=0.8)
 
 def split_cycle_controller(params: Params, gains: FullAuthorityGains | None = None) -> SplitCycle:
     """The SC controller for these parameters (the factory ``--controller split-cycle`` calls)."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from .protocol import samples_per_cycle
 
     c, b, sc = params.controller, params.body, params.split_cycle
@@ -138,7 +138,7 @@ def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | No
     same size over the same three gains), each point flown on the *full* model, for want of a
     split-cycle averaged model: the 26-direction target seek at 1.2 m and the 2 deg hover roll.
     Deterministic; one batched, compiled call per grid point."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from .full_authority import directions, grid_search, hover_roll, roll_scores, seek_scores
     from ..sim.scenario_config import make_scenario
     from ..sim.scenarios import fly_batch

@@ -27,7 +27,7 @@ def averaged_validation(params: Params) -> list[dict]:
     Per flight: the distance between the two positions at VALIDATION_TIMES and at worst, the largest
     attitude difference, and each model's wall time for the flight (compiled, one flight)."""
     from ..analysis import averaged as av
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from ..sim.scenario_config import make_scenario
     from ..sim.scenarios import fly, paper_controller
 
@@ -60,7 +60,7 @@ def _wilson(successes: int, n: int) -> tuple[float, float]:
 
 def acceptance(params: Params, controller, log=print) -> dict:
     """Issue 12's acceptance measures for one controller, on the full model."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from ..control.full_authority import directions, hover_roll, roll_scores, seek_scores
     from ..sim.scenario_config import IMPULSE_FORCE, IMPULSE_TORQUE, make_scenario
     from ..sim.scenarios import fly_batch, fly_batches
@@ -133,7 +133,7 @@ def _time(x: float) -> str:
 def section(out: Path, log=print) -> str:
     """Write ``out/authority/`` (authority.json, attainable.png) and return the report's section."""
     from ..analysis import authority
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from ..control.full_authority import full_authority
     from ..params import load_params
     from ..results import write_json

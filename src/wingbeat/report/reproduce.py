@@ -157,7 +157,8 @@ def flight_section(out: Path, noise: dict, log=print) -> str:
     """Run the Section 7 experiments into ``out/flight/*`` and return the report's table.
 
     ``noise``: the noise study's statistics at the paper's 2 mm / 1 deg (the 7.4 row)."""
-    from ..api import flight_setup, fly
+    from ..api import fly
+    from ..sim.trim import flight_setup
     from ..sim.scenarios import make_scenario
 
     params = load_params("mahjoubi2012")

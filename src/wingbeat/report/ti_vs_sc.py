@@ -83,7 +83,9 @@ def actuator_power(setup, params: Params, rec) -> dict:
 
 def compare(params: Params, log=print) -> dict:
     """Every controller on every manoeuvre: clean (numbers and power) and noisy (success rate)."""
-    from ..api import flight_setup, get_controller, scheme_of
+    from ..control.protocol import scheme_of
+    from ..control.registry import get_controller
+    from ..sim.trim import flight_setup
     from .authority import _wilson
     from ..sim.scenario_config import make_scenario
     from ..sim.scenarios import fly_batch, summarize

@@ -25,7 +25,7 @@ def _g(x: float) -> str:
 
 def damping_table(log=print) -> tuple[str, object]:
     """Stroke-averaged derivatives of the physical vehicle at hover beside Table 2 and the estimate."""
-    from ..api import flight_setup
+    from ..sim.trim import flight_setup
     from ..analysis.stability import counter_force_estimate, derivatives
 
     params = load_params(PHYSICAL)

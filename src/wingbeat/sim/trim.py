@@ -13,6 +13,7 @@ their periodic pitch motion, and the controller's integrators holding that trim.
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 from pathlib import Path
@@ -381,6 +382,18 @@ def setup(params: Params, trimmed: bool = True, scheme: str = "tunable-impedance
                       samples * params.controller.average_cycles, None, math.cos(math.radians(params.controller.crash_tilt_deg)),
                       scheme, limits)
     return untrimmed._replace(trim=hover_trim(untrimmed, params)) if trimmed else untrimmed
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_setup(params_json: str, scheme: str) -> Setup:
+    return setup(Params.model_validate_json(params_json), scheme=scheme)
+
+
+def flight_setup(params: Params, scheme: str = "tunable-impedance") -> Setup:
+    """The trimmed flight setup of these parameters, computed once per process.
+
+    ``scheme="split-cycle"``: the split-cycle vehicle (passive joints, a stroke actuator per wing)."""
+    return _cached_setup(params.model_dump_json(), scheme)
 
 
 def step_sizes(s: Setup) -> dict:

@@ -196,7 +196,7 @@ def run_chunk(config_json: str, chunk: int, keep_trajectories: bool = False) -> 
         os._exit(1)
     from ..control.registry import make_controller
 
-    from ..api import scheme_of
+    from ..control.protocol import scheme_of
 
     config = StudyConfig.model_validate_json(config_json)
     params = load_params(config.preset, None, list(config.sets), config_text=config.config_toml)
