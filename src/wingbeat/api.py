@@ -169,10 +169,9 @@ def hover(params: Params):
     hover command (``Command``: k_rot [N m/rad] and psi_0 [rad] of each wing, beta [rad]); the vehicle
     hovers trimmed at the origin facing +x.
     """
-    from .sim.trim import hover_command, initial_vehicle, plant
+    from .sim.trim import hover
 
-    s = flight_setup(params)
-    return plant(s), hover_command(s), initial_vehicle(s, (0.0, 0.0, 0.0))
+    return hover(params)
 
 
 def flight_wind(params: Params, scenario_or_name="target-seek", **scenario_fields):

@@ -78,7 +78,7 @@ class FlightEnv:
     def __init__(self, params, task: str = "hover", duration_s: float = 3.0, noise_pos_mm: float = 0.0,
                  noise_ang_deg: float = 0.0, box_m: float = 2.0, target_range_m: float = 1.0,
                  start_speed_mps: float | None = None, start_tilt_deg: float | None = None):
-        from ..api import hover
+        from .trim import hover
         from ..control.protocol import samples_per_cycle
         from ..errors import InputError
 

@@ -396,6 +396,12 @@ def flight_setup(params: Params, scheme: str = "tunable-impedance") -> Setup:
     return _cached_setup(params.model_dump_json(), scheme)
 
 
+def hover(params: Params) -> tuple[Plant, Command, VehicleState]:
+    """What a flight starts from: the plant, the hover command and the vehicle hovering at the origin."""
+    s = flight_setup(params)
+    return plant(s), hover_command(s), initial_vehicle(s, (0.0, 0.0, 0.0))
+
+
 def step_sizes(s: Setup) -> dict:
     """The integrator's steps: the wing pitch's (``step_s``) and the body's, each also per stroke."""
     body = s.controller.dt / s.steps_per_tick
