@@ -157,7 +157,7 @@ def flight_section(out: Path, noise: dict, log=print) -> str:
     """Run the Section 7 experiments into ``out/flight/*`` and return the report's table.
 
     ``noise``: the noise study's statistics at the paper's 2 mm / 1 deg (the 7.4 row)."""
-    from ..api import fly
+    from .flight import fly
     from ..sim.trim import flight_setup
     from ..sim.scenarios import make_scenario
 

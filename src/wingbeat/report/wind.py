@@ -52,7 +52,7 @@ def damping_table(log=print) -> tuple[str, object]:
 
 def physical_section(setup, log=print) -> str:
     """Section 7 with the physical vehicle and the paper's controller, beside the inertia it uses."""
-    from ..api import fly
+    from .flight import fly
 
     params = load_params(PHYSICAL)
     jxx, jyy, jzz = params.body.inertia_diagonal
