@@ -10,7 +10,7 @@ vmap, on one device and split over two CPU devices; the baseline is the same
 vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side
 (the coupled one, ``vehicle.derivative``).
 
-Averaged model: batched noisy target seeks on the stroke-averaged vehicle (wingbeat.averaged) against
+Averaged model: batched noisy target seeks on the stroke-averaged vehicle (wingbeat.analysis.averaged) against
 the full model in the same run, per CPU-second.
 
 Whole processes: `wingbeat --help`, `params`, `forces --json`, `fly target-seek` (the default
@@ -55,7 +55,7 @@ def best_of(fn, repeats=3):
 def scipy_point(model, k, psi0, cycles=20):
     """The plain baseline: solve_ivp over `cycles` stroke cycles, mean lift over the last one.
 
-    Its right-hand side restates wingbeat.aero.wing_forces in plain floats (a JAX call per
+    Its right-hand side restates wingbeat.physics.aero.wing_forces in plain floats (a JAX call per
     right-hand side would time JAX's dispatch, not the integrator).
     """
     m = model
@@ -474,7 +474,7 @@ def bench_envs(n_vector=1024, steps=200):
 
 
 def bench_averaged(n_full=64, n_averaged=1024):
-    """The stroke-averaged model (wingbeat.averaged) against the full flapping model, same run.
+    """The stroke-averaged model (wingbeat.analysis.averaged) against the full flapping model, same run.
 
     Batched noisy 6 s target seeks under a plug-in controller; speed as simulated vehicle-seconds per
     CPU-second of this process (the XLA:CPU threads of both devices counted), so "on one core"."""

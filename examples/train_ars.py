@@ -1,6 +1,6 @@
 """Train a linear hovering policy by augmented random search (Mania et al. 2018), JAX only.
 
-The functional environment (``wingbeat.envs.FlightEnv``) is pure, so a whole batch of episodes is
+The functional environment (``wingbeat.sim.envs.FlightEnv``) is pure, so a whole batch of episodes is
 one ``jax.vmap`` over a ``lax.scan`` of its ``step``: every iteration flies 2 x DIRECTIONS perturbed
 policies for 3 s from the same kicked starts, and moves the policy along the best directions.
 """

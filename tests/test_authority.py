@@ -1,4 +1,4 @@
-"""Control authority: the cycle-mean wrench Jacobian over the five TI inputs (wingbeat.authority)."""
+"""Control authority: the cycle-mean wrench Jacobian over the five TI inputs (wingbeat.analysis.authority)."""
 
 import jax
 import jax.numpy as jnp

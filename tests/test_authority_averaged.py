@@ -1,4 +1,4 @@
-"""The stroke-averaged vehicle (wingbeat.averaged): its wrench map, its hover and its speed of agreement."""
+"""The stroke-averaged vehicle (wingbeat.analysis.averaged): its wrench map, its hover and its speed of agreement."""
 
 import dataclasses
 

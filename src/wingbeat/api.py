@@ -21,15 +21,15 @@ def _concrete(value) -> float | None:
 
 
 def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | None = None):
-    """One wing's means over its periodic stroke cycle, as a :class:`wingbeat.wing.CycleAverage`.
+    """One wing's means over its periodic stroke cycle, as a :class:`wingbeat.physics.wing.CycleAverage`.
 
     ``k_rot`` [N m/rad] and ``psi0_deg`` [deg] set the joint.  Fields: ``lift`` and ``thrust``
     [N, per wing], ``psi_min`` and ``psi_max`` [rad], ``state`` (psi [rad], psi' [rad/s] at phase 0).
     Works under ``jax.jit``, ``jax.vmap``, ``jax.grad``, ``jax.jacfwd`` and ``jax.jacrev`` with respect
     to the joint setting and to the float parameters in ``overrides`` (dotted names from
-    ``wingbeat.wing.WING_PARAMETERS``).  Plain numbers in ``overrides`` are validated like
+    ``wingbeat.physics.wing.WING_PARAMETERS``).  Plain numbers in ``overrides`` are validated like
     ``load_params(overrides=...)``; traced ones (being differentiated) are not.
-    Reverse mode differentiates the periodic fixed point implicitly (``wingbeat.wing.cycle_average``).
+    Reverse mode differentiates the periodic fixed point implicitly (``wingbeat.physics.wing.cycle_average``).
 
     The RK4 step count is the stable one for ``k_rot`` (``controller.k_max`` when ``k_rot`` is traced)
     and for the parameters with the plain override values, as ``wingbeat forces`` chooses it.  A traced
@@ -107,7 +107,7 @@ def flight_wind(params: Params, scenario_or_name="target-seek", **scenario_field
 
 def damping(params: Params):
     """Stroke-averaged derivatives of the wings' wrench in the body's velocity and rates at hover
-    (``wingbeat.stability.Derivatives``; with ``aero.body_relative`` on, the flapping counter-force)."""
+    (``wingbeat.analysis.stability.Derivatives``; with ``aero.body_relative`` on, the flapping counter-force)."""
     from .analysis.stability import derivatives
 
     return derivatives(flight_setup(params))

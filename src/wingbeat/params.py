@@ -20,7 +20,7 @@ from pydantic import BaseModel, ConfigDict, Field, model_validator
 from .errors import InputError, validated
 
 DEFAULT_PRESET = "mahjoubi2012"
-FLIGHT_SECTIONS = ("wind", "sensors")  # config-file sections of a flight's conditions (wingbeat.scenario_config)
+FLIGHT_SECTIONS = ("wind", "sensors")  # config-file sections of a flight's conditions (wingbeat.sim.scenario_config)
 
 
 def _unit(unit: str, description: str, **kw: Any) -> Any:

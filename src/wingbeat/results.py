@@ -27,7 +27,7 @@ def atomic_path(path: Path):
 
 
 def write_netcdf(ds, path: Path) -> Path:
-    """An xarray Dataset, or a :class:`wingbeat.scenarios.Trajectory`, as netCDF4."""
+    """An xarray Dataset, or a :class:`wingbeat.sim.scenarios.Trajectory`, as netCDF4."""
     with atomic_path(path) as tmp:
         if hasattr(ds, "to_netcdf"):
             ds.to_netcdf(tmp, format="NETCDF4")

@@ -11,7 +11,7 @@ where the lift curves most, and in psi_0); the right wing mirrors the left.  One
 25 Hz shaking of the body rectifies into the world-frame means (3.5 % of the weight in lift for
 mahjoubi2012), which a still body cannot see.
 
-It runs the plug-in controllers of :mod:`wingbeat.plant` unchanged (Command, Measurement,
+It runs the plug-in controllers of :mod:`wingbeat.sim.plant` unchanged (Command, Measurement,
 Reference, Inputs, Record), batched with ``vmap`` and differentiable.  Not to be trusted where
 the stroke-averaging assumption fails: body rates or actuator lags comparable with the stroke
 frequency, stroke-synchronous control, the in-stroke position ripple (about a millimetre), and

@@ -1,7 +1,7 @@
 """A full-authority tunable-impedance controller: all five inputs, every direction (``full-authority``).
 
-Designed on the stroke-averaged model (:mod:`wingbeat.averaged`), flown on either.  The authority
-analysis (:mod:`wingbeat.authority`) shows that near hover TI commands five wrench components
+Designed on the stroke-averaged model (:mod:`wingbeat.analysis.averaged`), flown on either.  The authority
+analysis (:mod:`wingbeat.analysis.authority`) shows that near hover TI commands five wrench components
 independently, F_x, F_z, M_x, M_y and M_z, but not the lateral force F_y.  So, as a helicopter:
 
 - position, in the heading frame (ahead, left, up): a velocity-limited PID per axis gives the
@@ -180,7 +180,7 @@ class FullAuthority:
         diag = {"estimated_velocity": velocity, "roll_command_deg": jnp.degrees(roll_ref), "saturated": saturated}
         return State(past, est, integral, next_accel, u, diag), self.command(u)
 
-    # the actuators, as the cascade above sees them (wingbeat.split_cycle replaces these four)
+    # the actuators, as the cascade above sees them (wingbeat.control.split_cycle replaces these four)
     def inputs(self, trim: Command):
         """The five inputs, in authority.INPUTS order, of a command."""
         return jnp.concatenate([jnp.asarray(trim.k_rot, float), jnp.asarray(trim.psi_0, float),
@@ -389,7 +389,7 @@ def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | No
     return grid_search(TUNING_GRID if grid is None else grid, FullAuthorityGains() if base is None else base, evaluate, log)
 
 
-if __name__ == "__main__":  # python -m wingbeat.full_authority: the tuning, reproduced
+if __name__ == "__main__":  # python -m wingbeat.control.full_authority: the tuning, reproduced
     import time
 
     from ..params import load_params

@@ -12,12 +12,12 @@ with altitude through the common amplitude, roll through the differential amplit
 the differential split, forward thrust through the common split (a faster downstroke, split < 0.5,
 thrusts forwards) and pitch through beta.
 
-The controller is the full-authority cascade of :mod:`wingbeat.full_authority` (the same position,
+The controller is the full-authority cascade of :mod:`wingbeat.control.full_authority` (the same position,
 roll-to-steer and attitude loops, observer and gains), so that the two schemes differ only in what
 they actuate: its allocation inverts the Jacobian of the stroke-averaged wrench (F_x, F_z, M_x, M_y,
 M_z) with respect to u at the SC hover trim, clipped to the actuator box (the integrators hold
 while clipped).  The Jacobian comes from ``jax.jacfwd`` through each wing's periodic state, as
-:mod:`wingbeat.authority` does for TI; it is linear where the TI allocation inverts the averaged
+:mod:`wingbeat.analysis.authority` does for TI; it is linear where the TI allocation inverts the averaged
 map exactly (docs/reproduction.md, "TI against SC").
 """
 
@@ -107,7 +107,7 @@ class SplitCycle(FullAuthority):
         return Command(jnp.full(2, self.k_rot), jnp.zeros(2), u[4], u[:2], u[2:4])
 
 
-# the full-authority defaults with the three tuned gains of `python -m wingbeat.split_cycle` (:func:`tune`)
+# the full-authority defaults with the three tuned gains of `python -m wingbeat.control.split_cycle` (:func:`tune`)
 GAINS = FullAuthorityGains(roll_wn=18.0, roll_zeta=1.0, lat_wn=0.8)
 
 
@@ -161,7 +161,7 @@ __all__ = ["INPUTS", "INPUT_UNITS", "SplitCycle", "split_cycle_controller", "wre
            "tune", "TUNING_GRID"]
 
 
-if __name__ == "__main__":  # python -m wingbeat.split_cycle: the tuning, reproduced
+if __name__ == "__main__":  # python -m wingbeat.control.split_cycle: the tuning, reproduced
     import time
 
     from ..params import load_params

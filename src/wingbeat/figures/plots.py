@@ -162,7 +162,7 @@ def stroke_map_figure(ds, path: Path) -> Path:
 
 def flight_figure(ds: xr.Dataset, path: Path | None, title: str | None = None):
     """The eight panels (a-h) of the paper's Figs 13-17 from a trajectory.nc dataset (or a
-    :class:`wingbeat.scenarios.Trajectory`: anything with ``ds[name]`` and ``ds.attrs``).
+    :class:`wingbeat.sim.scenarios.Trajectory`: anything with ``ds[name]`` and ``ds.attrs``).
 
     Written as PNG to ``path`` (returned); with no path, the open matplotlib Figure is returned."""
     import json

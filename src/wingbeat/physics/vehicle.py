@@ -200,7 +200,7 @@ class AirMotion(NamedTuple):
 
 
 def element_air(model: VehicleModel, side, sin_phi, cos_phi, air: AirMotion):
-    """(a_s, a_z, b_s, b_z) of :func:`wingbeat.aero.body_relative_forces` for one wing.
+    """(a_s, a_z, b_s, b_z) of :func:`wingbeat.physics.aero.body_relative_forces` for one wing.
 
     An element at distance x R_W from the wing root (U_0, side W/2, H_0) along the span
     e = (sin phi, side cos phi, 0) moves through the air at V + omega x root + x R_W omega x e on
@@ -260,7 +260,7 @@ def _pitch(s: Flat):
 def body_wind(wind, t, body):
     """The wind at the CoM seen in the body frame (a tuple), or None in still air.
 
-    ``wind(t, position)`` is a world-frame wind field (:mod:`wingbeat.wind`); ``body`` is
+    ``wind(t, position)`` is a world-frame wind field (:mod:`wingbeat.physics.wind`); ``body`` is
     (position, velocity, attitude, rates)."""
     return None if wind is None else world_to_body(body[2], wind(t, body[0]))
 

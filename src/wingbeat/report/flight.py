@@ -19,11 +19,11 @@ from ..params import Params
 class Flight:
     """One flight: its trajectory (the contents of trajectory.nc) and summary."""
 
-    trajectory: Any     # wingbeat.scenarios.Trajectory: the arrays of trajectory.nc, one sample per control tick
+    trajectory: Any     # wingbeat.sim.scenarios.Trajectory: the arrays of trajectory.nc, one sample per control tick
     summary: dict       # the numbers of summary.json
-    record: Any         # the raw per-tick arrays (wingbeat.plant.Record, numpy)
+    record: Any         # the raw per-tick arrays (wingbeat.sim.plant.Record, numpy)
     params: Params
-    scenario: Any       # wingbeat.scenarios.Scenario
+    scenario: Any       # wingbeat.sim.scenarios.Scenario
     controller: Any
 
     @functools.cached_property
@@ -55,7 +55,7 @@ class Flight:
 
 
 def scenario(name="target-seek", **fields):
-    """A validated flight experiment (``wingbeat.scenarios.Scenario``): see its fields for units."""
+    """A validated flight experiment (``wingbeat.sim.scenarios.Scenario``): see its fields for units."""
     from ..sim.scenarios import Scenario, make_scenario
 
     if isinstance(name, Scenario):

@@ -7,10 +7,10 @@ Here the three controllers fly the same vehicle, aerodynamics and manoeuvres on 
 
 - ``mahjoubi2012``, the paper's TI controller;
 - ``full-authority``, TI with all five inputs (issue 12);
-- ``split-cycle``, the SC baseline (:mod:`wingbeat.split_cycle`): passive joints, a stroke actuator
+- ``split-cycle``, the SC baseline (:mod:`wingbeat.control.split_cycle`): passive joints, a stroke actuator
   per wing, the same cascade and tuning method as full-authority.
 
-Each manoeuvre is flown once clean (times, power, bandwidth: :mod:`wingbeat.power`) and with the
+Each manoeuvre is flown once clean (times, power, bandwidth: :mod:`wingbeat.analysis.power`) and with the
 paper's 2 mm / 1 deg measurement noise over ``SEEDS`` seeds (the success rate, with its 95 %
 Wilson interval).  ``make reproduce`` calls :func:`section`.
 """

@@ -2,7 +2,7 @@
 
 :class:`FlightEnv` is pure: ``reset(key) -> (state, obs)`` and ``step(state, action) -> (state,
 obs, reward, terminated, truncated)``, both ``jit``-, ``vmap``-able, built on the plant's own
-control tick (:func:`wingbeat.plant.tick`), so an environment step is exactly one 100 Hz tick of
+control tick (:func:`wingbeat.sim.plant.tick`), so an environment step is exactly one 100 Hz tick of
 the flights.  :class:`GymEnv` and :class:`GymVectorEnv` wrap it for Gymnasium; after ``import
 wingbeat`` (or through Gymnasium's plugin entry point) ``gymnasium.make("wingbeat/Hover-v0")``
 and ``gymnasium.make("wingbeat/TargetSeek-v0")`` work.

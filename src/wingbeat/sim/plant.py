@@ -4,7 +4,7 @@
 paper) it measures the vehicle, asks the controller for a command, *enforces the actuator limits*
 on that command, and integrates the vehicle over the tick with the command held
 (``vehicle.multirate_step``: wing pitch by RK4 at the short step, the body by RK4 at the long one,
-the first-order actuator lags of Fig 12 solved exactly).  The flights of :mod:`wingbeat.scenarios`,
+the first-order actuator lags of Fig 12 solved exactly).  The flights of :mod:`wingbeat.sim.scenarios`,
 the studies, the Gymnasium environments and the gradients all run on it.
 
 A controller is any pytree with two methods (docs/api.md, "Controllers"):
@@ -155,7 +155,7 @@ class Record(NamedTuple):
     crash: jnp.ndarray      # CRASH_* code, sticky
     diagnostics: dict       # the controller's ``diagnostics(state)``, if it has one
     psi: jnp.ndarray | None = None        # (2,) wing pitch [rad] and its rate [rad/s]: what stroke power
-    psi_dot: jnp.ndarray | None = None    # needs (wingbeat.power)
+    psi_dot: jnp.ndarray | None = None    # needs (wingbeat.analysis.power)
     amplitude: jnp.ndarray | None = None  # (2,) split-cycle stroke amplitude and split as applied (None:
     split: jnp.ndarray | None = None      # the shared sinusoid), and as commanded
     command_amplitude: jnp.ndarray | None = None
@@ -277,7 +277,7 @@ def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref
     """One control tick: measure, command, clip, integrate.  After a crash the state is frozen.
 
     ``checkpoint`` keeps only each body step's state for reverse mode (see :func:`rollout`);
-    ``wind`` is a world-frame wind field (:mod:`wingbeat.wind`), None for still air."""
+    ``wind`` is a world-frame wind field (:mod:`wingbeat.physics.wind`), None for still air."""
     h = plant.dt / plant.steps_per_tick
     state, crash = flight.vehicle, flight.crash
     sensor = flight.sensor
@@ -329,7 +329,7 @@ def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
     their records dropped.  They change no record, but the controller's ``step`` runs on them, and
     a gradient through a flight that diverges within them is not finite.
 
-    ``wind`` is a world-frame wind field (:func:`wingbeat.wind.wind_field`), None for still air; a
+    ``wind`` is a world-frame wind field (:func:`wingbeat.physics.wind.wind_field`), None for still air; a
     plant with sensor latency or sample-and-hold (:meth:`Plant.with_sensors`) delays what the
     controller sees, starting from sensors that saw the initial state for ever.
 

@@ -2,7 +2,7 @@
 
 A scenario fixes what happens when (targets, pitch references, an impulse), the air the vehicle
 flies through (steady wind, a 1-cosine gust, Dryden turbulence) and what the controller's sensors
-do (white noise with a seed, a constant bias, latency, a sample rate); :mod:`wingbeat.scenarios`
+do (white noise with a seed, a constant bias, latency, a sample rate); :mod:`wingbeat.sim.scenarios`
 flies it.
 """
 
@@ -41,7 +41,7 @@ class Scenario(BaseModel):
     impulse_force_N: tuple[float, float, float] = IMPULSE_FORCE
     impulse_torque_Nm: tuple[float, float, float] = IMPULSE_TORQUE
     impulse_duration_s: float = Field(7e-3, ge=0, le=1)
-    # moving air (world frame, m/s; wingbeat.wind)
+    # moving air (world frame, m/s; wingbeat.physics.wind)
     wind_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
     gust_m_s: tuple[float, float, float] = (0.0, 0.0, 0.0)
     gust_start_s: float = Field(1.0, ge=0)

@@ -66,7 +66,7 @@ def noise(setup: Setup, scenario: Scenario) -> np.ndarray:
 
 
 def wind(setup: Setup, scenario: Scenario):
-    """The scenario's wind field (:mod:`wingbeat.wind`), seeded by its seed; None in still air."""
+    """The scenario's wind field (:mod:`wingbeat.physics.wind`), seeded by its seed; None in still air."""
     if not scenario.has_wind:
         return None
     from ..physics.wind import wind_field

@@ -1,6 +1,6 @@
 """Setting up flights: integrator steps, the plant, and the hover trim every flight starts from.
 
-Flights run in :func:`wingbeat.plant.rollout`: 100 Hz control ticks, and inside each, with the
+Flights run in :func:`wingbeat.sim.plant.rollout`: 100 Hz control ticks, and inside each, with the
 command held, fixed steps of ``vehicle.multirate_step``: both wing pitches by classical RK4 at
 ``numerics.flight_steps_per_cycle`` steps per stroke (at least the wing model's stable count,
 ``wing.stable_steps``), the body by classical RK4 at ``numerics.wing_substeps`` times that step,

@@ -4,7 +4,7 @@ Each variant scales one value by 1 - change or 1 + change (a ``--set`` override 
 rest fixed, trims the vehicle again and flies, as one vmap batch of 6 s flights: the clean target seek
 (reorient, arrival and altitude-settling times, final error), the Section 7.5 perturbation (recovery
 time) and ``seeds`` noisy target seeks at 2 mm / 1 deg (the 7.4 success rate).  Variant 0 is the preset
-itself.  As in a study (wingbeat.study), a variant is a chunk, written atomically to
+itself.  As in a study (wingbeat.studies.study), a variant is a chunk, written atomically to
 ``DIR/chunks/chunk-NNNNN.nc`` and never recomputed (resumable), computed in-process or on Dask workers.
 """
 
