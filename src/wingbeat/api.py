@@ -1,6 +1,8 @@
 """The public Python API (docs/api.md): forces of one wing, flights, their records and figures.
 
 Units: SI everywhere (m, kg, s, N, rad) except where a name ends in ``_deg`` (degrees) or ``_mm``.
+Each function imports its modules inside itself: ``wingbeat.fly`` resolves without JAX, which
+loads on the first call (docs/api.md).  No module of the package imports this one but ``cli.py``.
 """
 
 from __future__ import annotations

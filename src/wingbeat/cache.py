@@ -16,6 +16,7 @@ import pickle
 from pathlib import Path
 
 from . import __version__
+from .results import write_json, atomic_path
 
 ENV = "WINGBEAT_CACHE_DIR"
 # JAX stores an executable only if compiling it took this long [s]: a flight's compile does, small ones don't
@@ -70,8 +71,6 @@ def load(kind: str, name: str):
 
 def store(kind: str, name: str, obj) -> None:
     """Store ``obj`` (JSON) under ``kind/name``; a cache that cannot be written is skipped."""
-    from .results import write_json
-
     path = _entry(kind, name)
     if path is not None:
         try:
@@ -150,8 +149,6 @@ def _export(fn, tree, leaves):
 
 
 def _store_bytes(path: Path, data: bytes) -> None:
-    from .results import atomic_path
-
     try:
         with atomic_path(path) as tmp:
             tmp.write_bytes(data)

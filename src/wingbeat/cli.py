@@ -15,6 +15,8 @@ from typer.exceptions import TyperException
 
 from .errors import DivergenceError, InputError
 
+# Each command imports what it runs inside itself: `wingbeat --help` and `wingbeat params` load no JAX.
+
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
                   help="Flapping-wing MAV simulator with tunable-impedance wing joints (Mahjoubi & Byl 2012).")
 plot_app = typer.Typer(no_args_is_help=True, help="Draw figures from result files.")

@@ -22,9 +22,11 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
+from ..figures.plots import _save
 from ..params import Params
 from ..physics.vehicle import LEFT, RIGHT, VehicleModel, wing_wrench
 from ..physics.wing import cycle_average, cycle_history
+from ..sim.trim import flight_setup
 
 INPUTS = ("k_rot_left", "k_rot_right", "psi_0_left", "psi_0_right", "beta")
 INPUT_UNITS = ("N m/rad", "N m/rad", "rad", "rad", "rad")
@@ -108,8 +110,6 @@ def authority(params: Params, setup=None) -> Authority:
     The SVD is of the Jacobian scaled to body weights per full actuator half range, so that the
     singular values compare unlike inputs and outputs.  The sixth, left-null direction of the
     scaled Jacobian is the wrench combination that TI cannot command at all near hover."""
-    from ..sim.trim import flight_setup
-
     s = flight_setup(params) if setup is None else setup
     u0 = trim_inputs(s.trim)
     n = params.numerics
@@ -147,8 +147,6 @@ def attainable(params: Params, setup=None, n_joint: int = 9, n_beta: int = 13) -
 
     Each wing on an n_joint x n_joint grid of (k_rot, psi_0), every pairing of the two wings, and
     n_beta stroke biases: from one table of left-wing harmonics (the right wing mirrors it)."""
-    from ..sim.trim import flight_setup
-
     s = flight_setup(params) if setup is None else setup
     c = params.controller
     ks = np.linspace(c.k_min, c.k_max, n_joint)
@@ -208,9 +206,6 @@ def attainable_figure(params: Params, path, trim_wrench, setup=None, grid: dict 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
     from scipy.spatial import ConvexHull
-
-    from ..sim.trim import flight_setup
-    from ..figures.plots import _save
 
     s = flight_setup(params) if setup is None else setup
     grid = attainable(params, s) if grid is None else grid

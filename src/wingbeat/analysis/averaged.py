@@ -30,13 +30,16 @@ import jax.numpy as jnp
 import numpy as np
 from jax import lax
 
-from .authority import MIRROR, harmonic_basis, trim_inputs, wing_steps, wing_table, wrench as exact_wrench
-from ..physics.body import BodyModel, BodyState, euler_zxy, newton_euler, rotation_matrix
 from ..control.protocol import Reference
 from ..params import Params
-from ..sim.plant import (CRASH_NONE, NO_IMPULSE, FlightState, Impulse, Inputs, Limits, Record, _controller_step,
-                         _crash_code, clip_command, measure)
+from ..physics.body import BodyModel, BodyState, euler_zxy, newton_euler, rotation_matrix
 from ..physics.vehicle import Command, VehicleState
+from ..sim.plant import (CRASH_NONE, NO_IMPULSE, FlightState, Impulse, Inputs, Limits, Record, _controller_step,
+                         _crash_code, clip_command, flight_state, measure)
+from ..sim.scenarios import flight_inputs, impulse, paper_controller
+from ..sim.trim import flight_setup, plant, hover_command
+from .authority import (MIRROR, WRENCH, harmonic_basis, scales, trim_inputs, wing_steps, wing_table,
+                        wrench as exact_wrench)
 
 MAP_SHAPE = (33, 25)  # (k_rot, psi_0) nodes: bilinear error at the cell centres below 4e-4 of the weight
 
@@ -80,8 +83,6 @@ def wrench_map(params: Params, shape=MAP_SHAPE) -> WrenchMap:
 
 @lru_cache(maxsize=4)
 def _wrench_map(params_json: str, shape) -> WrenchMap:
-    from ..sim.trim import flight_setup
-
     params = Params.model_validate_json(params_json)
     setup = flight_setup(params)
     c, n = params.controller, params.numerics
@@ -100,9 +101,6 @@ def map_error(params: Params, shape=MAP_SHAPE) -> dict:
 
     Largest |error| of each wrench component over the cells, for the wrench of one wing at beta = 0
     and at +-beta_max, in units of the weight (forces) and weight x R_0 (moments)."""
-    from ..sim.trim import flight_setup
-    from .authority import WRENCH, scales
-
     s = flight_setup(params)
     m = wrench_map(params, shape)
     n = params.numerics
@@ -135,9 +133,6 @@ class AveragedPlant:
 
 def averaged_plant(params: Params, setup=None, steps_per_tick: int = 1) -> AveragedPlant:
     """The averaged counterpart of ``flight.plant(setup)``: same body, limits, lags and control period."""
-    from ..sim.trim import flight_setup
-    from ..sim.trim import plant
-
     s = flight_setup(params) if setup is None else setup
     full = plant(s)
     vm = s.vehicle
@@ -233,8 +228,6 @@ def rollout_averaged(plant: AveragedPlant, controller, initial: FlightState, inp
 
 
 def _fly(plant, controller, vehicle, trim, inputs, impulse):
-    from ..sim.plant import flight_state
-
     return rollout_averaged(plant, controller, flight_state(controller, vehicle, trim, vehicle.body.position), inputs, impulse)
 
 
@@ -247,10 +240,6 @@ def fly_averaged(params: Params, scenarios, controller=None, setup=None) -> Reco
 
     Starts at rest at the origin, the actuators at the full model's trim; a list runs batched.
     Returns numpy Records (a leading flight axis for a list)."""
-    from ..sim.trim import flight_setup
-    from ..sim.trim import hover_command
-    from ..sim.scenarios import flight_inputs, impulse, paper_controller
-
     s = flight_setup(params) if setup is None else setup
     ctrl = paper_controller(s) if controller is None else controller
     plant = averaged_plant(params, s)
@@ -264,7 +253,5 @@ def fly_averaged(params: Params, scenarios, controller=None, setup=None) -> Reco
 
 def exact_mean_wrench(params: Params, u, setup=None):
     """The exact (untabulated) cycle-mean wrench at inputs u, with the map's offset: for checks."""
-    from ..sim.trim import flight_setup
-
     s = flight_setup(params) if setup is None else setup
     return np.asarray(exact_wrench(s.vehicle, jnp.asarray(u, float), wing_steps(s))) + np.asarray(wrench_map(params).offset)

@@ -17,6 +17,7 @@ from ..errors import DivergenceError
 from ..params import Params, check_amplitude, check_joint_setting, check_set_point, check_split, check_stiffness
 from ..physics.wing import (cycle_history_jit, periodic_state, periodic_state_batch_jit, periodic_state_jit, stable_steps,
                             wing_model)
+from .power import cycle_power, stroke_arms
 
 
 def _numerics(params: Params, model, k_max: float) -> dict:
@@ -134,8 +135,6 @@ def stroke_map(params: Params, split, amplitude_deg, k_rot: float, psi0_deg: flo
     at the fixed joint (k_rot, psi0_deg): the split-cycle counterpart of :func:`force_map`."""
     import jax
     import xarray as xr
-
-    from .power import cycle_power, stroke_arms
 
     split, amplitude_deg = np.asarray(split, dtype=float), np.asarray(amplitude_deg, dtype=float)
     for value in split:

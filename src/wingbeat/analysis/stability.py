@@ -21,8 +21,9 @@ import numpy as np
 from jax import lax
 
 from .. import cache
-from ..sim.trim import Setup
 from ..physics.vehicle import Actuators, AirMotion, pitch_and_wrench
+from ..physics.wing import cycle_history
+from ..sim.trim import Setup
 
 
 def mean_wrench(setup: Setup, velocity, rates, cycles: int = 12):
@@ -124,8 +125,6 @@ def counter_force_estimate(setup: Setup) -> dict[str, float]:
 
 def _trim_pitch(setup: Setup, t):
     """The periodic pitch of the hovering wings at times t of a stroke (the trim's wing state)."""
-    from ..physics.wing import cycle_history
-
     trim = setup.trim
     steps = setup.samples * setup.steps_per_tick * setup.substeps
     state = jnp.stack([jnp.asarray(trim.state.psi)[0], jnp.asarray(trim.state.psi_dot)[0]])

@@ -31,11 +31,17 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from .protocol import Measurement, Reference, stroke_average
 from ..analysis.authority import harmonic_basis
-from ..analysis.averaged import WrenchMap, mean_wrench, wing_coefficients
+from ..analysis.averaged import (WrenchMap, averaged_plant, fly_averaged, hover_state, mean_wrench, rollout_averaged,
+                                 wing_coefficients, wrench_map)
 from ..params import Params
+from ..physics.body import _multiply, quaternion_zxy
 from ..physics.vehicle import Command
+from ..sim.plant import flight_state, rollout
+from ..sim.scenario_config import make_scenario
+from ..sim.scenarios import flight_inputs
+from ..sim.trim import flight_setup, hover_command, initial_vehicle, plant
+from .protocol import Measurement, Reference, samples_per_cycle, scheme_of, stroke_average
 
 CHANNELS = (0, 2, 3, 4, 5)  # the wrench rows TI commands directly: F_x, F_z, M_x, M_y, M_z
 
@@ -274,10 +280,6 @@ def full_authority(params: Params, gains: FullAuthorityGains | None = None) -> F
     """The controller for these parameters (the factory ``--controller full-authority`` calls)."""
     import math
 
-    from ..sim.trim import flight_setup
-    from ..analysis.averaged import wrench_map
-    from .protocol import samples_per_cycle
-
     c, b = params.controller, params.body
     psi0, beta = math.radians(c.psi0_max_deg), math.radians(c.beta_max_deg)
     lower = np.array([c.k_min, c.k_min, -psi0, -psi0, -beta])
@@ -310,15 +312,6 @@ def seek_scores(rec, targets, dt: float) -> dict:
 
 def hover_roll(params: Params, controller, roll_deg: float = 2.0, duration_s: float = 3.0, averaged: bool = False):
     """Hovering at the origin, started with ``roll_deg`` of roll (full model, or the averaged one): Record."""
-    from ..sim.trim import flight_setup
-    from .protocol import scheme_of
-    from ..analysis.averaged import averaged_plant, hover_state, rollout_averaged
-    from ..physics.body import _multiply, quaternion_zxy
-    from ..sim.trim import hover_command, initial_vehicle, plant
-    from ..sim.plant import flight_state, rollout
-    from ..sim.scenario_config import make_scenario
-    from ..sim.scenarios import flight_inputs
-
     s = flight_setup(params, scheme_of(controller))
     start = hover_state(s) if averaged else initial_vehicle(s, (0.0, 0.0, 0.0))
     q = _multiply(quaternion_zxy(jnp.radians(roll_deg), 0.0, 0.0), jnp.asarray(start.body.attitude))
@@ -374,9 +367,6 @@ def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | No
     after 6 s, plus 10 s per degree of roll left after 1 s and 1 s per centimetre of drift in the
     2 deg hover-roll test, plus 1000 s for a crash; the lowest wins.  Deterministic: no noise, one batched,
     compiled call per grid point (the gains are traced: one compilation in all)."""
-    from ..analysis.averaged import fly_averaged
-    from ..sim.scenario_config import make_scenario
-
     targets = directions()
     scenarios = [make_scenario(name="target-seek", target_m=tuple(x), duration_s=7.0) for x in targets]
     dt = 1.0 / params.controller.rate_hz

@@ -32,9 +32,14 @@ import numpy as np
 
 from .. import cache
 from ..analysis.authority import harmonic_basis, wing_harmonics, wing_steps
-from .full_authority import CHANNELS, FullAuthority, FullAuthorityGains
 from ..params import Params
 from ..physics.vehicle import LEFT, RIGHT, Command, VehicleModel
+from ..sim.scenario_config import make_scenario
+from ..sim.scenarios import fly_batch
+from ..sim.trim import flight_setup
+from .full_authority import (CHANNELS, FullAuthority, FullAuthorityGains, directions, grid_search, hover_roll,
+                             roll_scores, seek_scores)
+from .protocol import samples_per_cycle
 
 INPUTS = ("amplitude_left", "amplitude_right", "split_left", "split_right", "beta")
 INPUT_UNITS = ("rad", "rad", "1", "1", "rad")
@@ -59,8 +64,6 @@ def trim_inputs(trim) -> np.ndarray:
 
 def jacobian(params: Params, setup=None) -> tuple[np.ndarray, np.ndarray]:
     """The trim inputs u0 (5,) and d(F_x, F_z, M_x, M_y, M_z) / du there (5, 5); cached on disk."""
-    from ..sim.trim import flight_setup
-
     s = flight_setup(params, "split-cycle") if setup is None else setup
     u0 = trim_inputs(s.trim)
     name = cache.key("split-cycle-jacobian", params.model_dump(mode="json"), u0.tolist(), wing_steps(s))
@@ -113,9 +116,6 @@ GAINS = FullAuthorityGains(roll_wn=18.0, roll_zeta=1.0, lat_wn=0.8)
 
 def split_cycle_controller(params: Params, gains: FullAuthorityGains | None = None) -> SplitCycle:
     """The SC controller for these parameters (the factory ``--controller split-cycle`` calls)."""
-    from ..sim.trim import flight_setup
-    from .protocol import samples_per_cycle
-
     c, b, sc = params.controller, params.body, params.split_cycle
     s = flight_setup(params, "split-cycle")
     u0, jac = jacobian(params, s)
@@ -138,11 +138,6 @@ def tune(params: Params, grid: dict | None = None, base: FullAuthorityGains | No
     same size over the same three gains), each point flown on the *full* model, for want of a
     split-cycle averaged model: the 26-direction target seek at 1.2 m and the 2 deg hover roll.
     Deterministic; one batched, compiled call per grid point."""
-    from ..sim.trim import flight_setup
-    from .full_authority import directions, grid_search, hover_roll, roll_scores, seek_scores
-    from ..sim.scenario_config import make_scenario
-    from ..sim.scenarios import fly_batch
-
     s = flight_setup(params, "split-cycle")
     targets = directions()
     scenarios = [make_scenario(name="target-seek", target_m=tuple(x), duration_s=7.0) for x in targets]

@@ -23,6 +23,7 @@ import numpy as np  # noqa: E402
 from matplotlib.animation import FuncAnimation, PillowWriter  # noqa: E402
 
 from ..params import Params  # noqa: E402
+from ..physics.wing import cycle_history, periodic_state_batch, stable_steps, wing_model
 from ..results import atomic_path  # noqa: E402
 
 
@@ -39,8 +40,6 @@ def wing_pitch(params: Params, k_rot, psi0, t) -> np.ndarray:
     """Pitch psi [rad] of wings with joints (k_rot, psi0 [rad]) (arrays of one shape) at times t
     (broadcast): the periodic cycle of each setting, sampled at the stroke phase of t."""
     import jax
-
-    from ..physics.wing import cycle_history, periodic_state_batch, stable_steps, wing_model
 
     model, n = wing_model(params), params.numerics
     steps = stable_steps(model, float(np.max(k_rot)), n.steps_per_cycle)

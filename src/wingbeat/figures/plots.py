@@ -11,7 +11,9 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+from ..params import Stroke
 from ..results import atomic_path  # noqa: E402
+from ..sim.scenario_config import Scenario
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -115,9 +117,6 @@ def flight_title(scenario: dict, controller: str = "mahjoubi2012", stroke: dict 
     """What was flown: the experiment, its target or impulse, the noise and seed, a controller other
     than the paper's and a stroke other than its sinusoid (``stroke``: the parameters' section); the
     paper's figure only when all of it is the paper's own."""
-    from ..params import Stroke
-    from ..sim.scenario_config import Scenario
-
     name = scenario["name"]
     parts = [name]
     if name in ("hover-takeoff", "target-seek"):

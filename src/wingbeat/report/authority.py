@@ -12,7 +12,15 @@ from pathlib import Path
 
 import numpy as np
 
-from ..params import Params
+from ..analysis import averaged as av, authority
+from ..analysis.authority import text as authority_text
+from ..analysis.averaged import map_error
+from ..control.full_authority import directions, hover_roll, roll_scores, seek_scores, full_authority
+from ..params import Params, load_params
+from ..results import write_json
+from ..sim.scenario_config import make_scenario, IMPULSE_FORCE, IMPULSE_TORQUE
+from ..sim.scenarios import fly, paper_controller, fly_batch, fly_batches
+from ..sim.trim import flight_setup
 
 VALIDATION_FLIGHTS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation")
 VALIDATION_TIMES = (2.0, 4.0, 6.0)
@@ -26,11 +34,6 @@ def averaged_validation(params: Params) -> list[dict]:
 
     Per flight: the distance between the two positions at VALIDATION_TIMES and at worst, the largest
     attitude difference, and each model's wall time for the flight (compiled, one flight)."""
-    from ..analysis import averaged as av
-    from ..sim.trim import flight_setup
-    from ..sim.scenario_config import make_scenario
-    from ..sim.scenarios import fly, paper_controller
-
     s = flight_setup(params)
     ctrl = paper_controller(s)
     rows = []
@@ -60,11 +63,6 @@ def _wilson(successes: int, n: int) -> tuple[float, float]:
 
 def acceptance(params: Params, controller, log=print) -> dict:
     """Issue 12's acceptance measures for one controller, on the full model."""
-    from ..sim.trim import flight_setup
-    from ..control.full_authority import directions, hover_roll, roll_scores, seek_scores
-    from ..sim.scenario_config import IMPULSE_FORCE, IMPULSE_TORQUE, make_scenario
-    from ..sim.scenarios import fly_batch, fly_batches
-
     s = flight_setup(params)
     dt = s.controller.dt
     out = {}
@@ -132,13 +130,6 @@ def _time(x: float) -> str:
 
 def section(out: Path, log=print) -> str:
     """Write ``out/authority/`` (authority.json, attainable.png) and return the report's section."""
-    from ..analysis import authority
-    from ..sim.trim import flight_setup
-    from ..control.full_authority import full_authority
-    from ..params import load_params
-    from ..results import write_json
-    from ..sim.scenarios import paper_controller
-
     params = load_params("mahjoubi2012")
     folder = Path(out) / "authority"
     log("Authority: the cycle-mean wrench Jacobian at the hover trim")
@@ -146,7 +137,6 @@ def section(out: Path, log=print) -> str:
     write_json(result, folder / "authority.json")
     authority.attainable_figure(params, folder / "attainable.png", result["trim_wrench"])
     log("Averaged model against the full one on the Section 7 flights")
-    from ..analysis.averaged import map_error
 
     errors = map_error(params)
     rows = averaged_validation(params)
@@ -160,8 +150,6 @@ def section(out: Path, log=print) -> str:
 
 
 def _text(result: dict, errors: dict, rows: list[dict], results: dict) -> str:
-    from ..analysis.authority import text as authority_text
-
     val = ["| flight (paper's controller) | " + " | ".join(f"at {x:g} s" for x in VALIDATION_TIMES)
            + " | largest | largest attitude difference | wall time full / averaged |",
            "|---|" + "---:|" * (len(VALIDATION_TIMES) + 3)]

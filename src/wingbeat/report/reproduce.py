@@ -11,12 +11,17 @@ import numpy as np
 from scipy.optimize import minimize_scalar
 
 from .. import __version__
-from . import authority as authority_report, ti_vs_sc as comparison, wind as wind_report
 from ..analysis.calibrate import CONDITIONS, calibrate_section4
 from ..analysis.forcemap import force_map, point_forces, stroke_history
-from ..params import load_params, with_overrides
 from ..figures.plots import forcemap_figures, stroke_figure
+from ..params import load_params, with_overrides
 from ..results import write_netcdf, write_text
+from ..sim.scenarios import make_scenario
+from ..sim.trim import flight_setup
+from ..studies.sensitivity import make_config, run_sensitivity
+from ..studies.study import make_config, run_study
+from . import authority as authority_report, ti_vs_sc as comparison, wind as wind_report
+from .flight import fly
 
 K_STAR = 1.4e-3          # N m/rad, the paper's lift-optimal stiffness (Figs 6, 10)
 K_NOMINAL = 3.7e-3       # N m/rad, the controller's nominal stiffness (Section 6.2)
@@ -157,10 +162,6 @@ def flight_section(out: Path, noise: dict, log=print) -> str:
     """Run the Section 7 experiments into ``out/flight/*`` and return the report's table.
 
     ``noise``: the noise study's statistics at the paper's 2 mm / 1 deg (the 7.4 row)."""
-    from .flight import fly
-    from ..sim.trim import flight_setup
-    from ..sim.scenarios import make_scenario
-
     params = load_params("mahjoubi2012")
     s = flight_setup(params)
     runs = {}
@@ -233,8 +234,6 @@ def noise_section(out: Path, log=print) -> tuple[str, dict]:
     """The Section 7.4 claim at scale: a 4 x 4 grid of noise levels, 100 seeded flights each.
 
     Returns the report's text and the statistics of the paper's noise pair."""
-    from ..studies.study import make_config, run_study
-
     config = make_config(**NOISE_STUDY)
     log(f"Section 7.4 at scale: {config.flights} noisy target-seek flights")
     summary = run_study(out / "noise-study", config, progress=False, log=log)
@@ -265,8 +264,6 @@ SENSITIVITY_SEEDS = 8  # reduced here to keep `make reproduce` short; the full r
 
 
 def sensitivity_section(out: Path, log=print) -> str:
-    from ..studies.sensitivity import make_config, run_sensitivity
-
     log(f"Sensitivity: each unprinted or chosen value -25 % and +25 % ({SENSITIVITY_SEEDS} seeds for 7.4)")
     return run_sensitivity(out / "sensitivity", make_config(seeds=SENSITIVITY_SEEDS), log=log)
 

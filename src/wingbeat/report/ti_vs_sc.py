@@ -21,7 +21,17 @@ from pathlib import Path
 
 import numpy as np
 
-from ..params import Params
+from ..analysis.forcemap import stroke_map
+from ..analysis.power import f95, flight_samples, highest_harmonic
+from ..control.protocol import scheme_of
+from ..control.registry import get_controller
+from ..figures.plots import _save, stroke_map_figure
+from ..params import Params, load_params
+from ..results import write_json, write_netcdf
+from ..sim.scenario_config import make_scenario
+from ..sim.scenarios import fly_batch, summarize
+from ..sim.trim import flight_setup
+from .authority import _wilson
 
 MANOEUVRES = ("hover-takeoff", "target-seek", "perturbation")
 SEEDS = 100
@@ -38,8 +48,6 @@ def actuator_power(setup, params: Params, rec) -> dict:
     TI's one stroke actuator drives both wings (its power is the two wings' sum); SC has one per
     wing.  Mean positive power counts no regeneration; the peak is the largest of any one actuator.
     The ``*_per_wing`` lists give each wing's share (left, right), what it takes of its actuator."""
-    from ..analysis.power import f95, flight_samples, highest_harmonic
-
     samples = flight_samples(setup, params, rec)
     ticks, n = samples.phi.shape[:2]
     per_cycle = setup.samples * n
@@ -83,13 +91,6 @@ def actuator_power(setup, params: Params, rec) -> dict:
 
 def compare(params: Params, log=print) -> dict:
     """Every controller on every manoeuvre: clean (numbers and power) and noisy (success rate)."""
-    from ..control.protocol import scheme_of
-    from ..control.registry import get_controller
-    from ..sim.trim import flight_setup
-    from .authority import _wilson
-    from ..sim.scenario_config import make_scenario
-    from ..sim.scenarios import fly_batch, summarize
-
     out = {}
     for name in CONTROLLERS:
         controller = get_controller(name, params)
@@ -119,8 +120,6 @@ def power_figure(results: dict, dt_cycle: float, path: Path) -> Path:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from ..figures.plots import _save
-
     fig, axes = plt.subplots(3, 1, figsize=(8, 7.5), sharex=True, layout="constrained")
     for name, r in results.items():
         m = r["manoeuvres"]["target-seek"]
@@ -146,11 +145,6 @@ AMPLITUDES_DEG = np.linspace(40.0, 80.0, 9)
 def section(out: Path, log=print) -> str:
     """Fly the comparison, write ``comparison/`` (summary.json, power.png, stroke_map.nc and .png),
     return the report text."""
-    from ..analysis.forcemap import stroke_map
-    from ..params import load_params
-    from ..figures.plots import stroke_map_figure
-    from ..results import write_json, write_netcdf
-
     params = load_params("mahjoubi2012")
     folder = Path(out) / "comparison"
     log(f"TI against SC: the stroke map ({len(SPLITS)} splits x {len(AMPLITUDES_DEG)} amplitudes, one wing)")

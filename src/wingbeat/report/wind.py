@@ -5,7 +5,11 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from ..analysis.stability import counter_force_estimate, derivatives
 from ..params import load_params
+from ..sim.trim import flight_setup
+from ..studies.study import make_config, run_study
+from .flight import fly
 
 PHYSICAL = "wingbeat-physical"
 GUST_LEVELS = (0.0, 0.25, 0.5, 1.0, 1.5, 2.0)   # m/s, peak of a 0.5 s 1-cosine gust
@@ -25,9 +29,6 @@ def _g(x: float) -> str:
 
 def damping_table(log=print) -> tuple[str, object]:
     """Stroke-averaged derivatives of the physical vehicle at hover beside Table 2 and the estimate."""
-    from ..sim.trim import flight_setup
-    from ..analysis.stability import counter_force_estimate, derivatives
-
     params = load_params(PHYSICAL)
     log(f"Moving air: stroke-averaged damping derivatives ({PHYSICAL})")
     s = flight_setup(params)
@@ -52,8 +53,6 @@ def damping_table(log=print) -> tuple[str, object]:
 
 def physical_section(setup, log=print) -> str:
     """Section 7 with the physical vehicle and the paper's controller, beside the inertia it uses."""
-    from .flight import fly
-
     params = load_params(PHYSICAL)
     jxx, jyy, jzz = params.body.inertia_diagonal
     paper = load_params().body
@@ -76,8 +75,6 @@ def physical_section(setup, log=print) -> str:
 
 def gust_section(out: Path, log=print) -> str:
     """The paper's controller in 1-cosine gusts: hovering (held within 5 cm) and the target seek."""
-    from ..studies.study import make_config, run_study
-
     lines = ["| controller | aerodynamics | experiment | gust peak [m/s] held / reached in all 4 directions | first failing |",
              "|---|---|---|---|---|"]
     for label, sets, controller in CASES:

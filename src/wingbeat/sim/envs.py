@@ -44,9 +44,13 @@ from gymnasium import spaces
 from gymnasium.vector import AutoresetMode
 from gymnasium.vector.utils import batch_space
 
+from ..control.protocol import samples_per_cycle
+from ..errors import InputError
+from ..params import load_params
 from ..physics.body import euler_zxy, quaternion_zxy
-from .plant import CRASH_NONE, FlightState, Plant, measure, tick
 from ..physics.vehicle import Command, VehicleState
+from .plant import CRASH_NONE, FlightState, Plant, measure, tick
+from .trim import hover
 
 OBS_SIZE, ACT_SIZE = 15, 5
 POSITION_SCALE = 0.1  # m: the reward's length scale
@@ -78,10 +82,6 @@ class FlightEnv:
     def __init__(self, params, task: str = "hover", duration_s: float = 3.0, noise_pos_mm: float = 0.0,
                  noise_ang_deg: float = 0.0, box_m: float = 2.0, target_range_m: float = 1.0,
                  start_speed_mps: float | None = None, start_tilt_deg: float | None = None):
-        from .trim import hover
-        from ..control.protocol import samples_per_cycle
-        from ..errors import InputError
-
         if task not in ("hover", "target-seek"):
             raise InputError(f"task: must be 'hover' or 'target-seek' (got {task!r})")
         for name, value in (("duration_s", duration_s), ("box_m", box_m), ("target_range_m", target_range_m)):
@@ -194,8 +194,6 @@ def _seed_key(seed):
 
 
 def _flight_env(params, task, kw) -> FlightEnv:
-    from ..params import load_params
-
     return FlightEnv(params if params is not None else load_params(), task, **kw)
 
 

@@ -13,7 +13,7 @@ from typing import Literal
 
 from pydantic import BaseModel, ConfigDict, Field, field_validator, model_validator
 
-from ..errors import validated
+from ..errors import InputError, validated
 
 SCENARIOS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation")
 DEFAULT_TARGET = {"hover-takeoff": (0.0, 0.0, 1.0), "pitch-tracking": (0.0, 0.0, 0.0),
@@ -104,8 +104,6 @@ FLIGHT_SECTIONS = {
 
 def flight_fields(data: dict) -> dict:
     """Scenario fields from the [wind] and [sensors] sections of a parsed TOML file (others ignored)."""
-    from ..errors import InputError
-
     out = {}
     for section, keys in FLIGHT_SECTIONS.items():
         table = data.get(section, {})

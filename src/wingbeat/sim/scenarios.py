@@ -19,10 +19,11 @@ import numpy as np
 from .. import __version__, cache
 from ..control.mahjoubi2012 import Mahjoubi2012
 from ..errors import InputError
-from .trim import Setup, hover_command, initial_vehicle, plant, step_sizes
 from ..params import Params
+from ..physics.wind import wind_field
 from .plant import CRASH_TILT, Impulse, Inputs, Record, flight_state, rollout
 from .scenario_config import SCENARIOS, Scenario, make_scenario  # noqa: F401  (re-exported)
+from .trim import Setup, hover_command, initial_vehicle, plant, step_sizes
 
 if TYPE_CHECKING:
     import xarray as xr
@@ -69,7 +70,6 @@ def wind(setup: Setup, scenario: Scenario):
     """The scenario's wind field (:mod:`wingbeat.physics.wind`), seeded by its seed; None in still air."""
     if not scenario.has_wind:
         return None
-    from ..physics.wind import wind_field
 
     return wind_field(scenario.wind_m_s, scenario.gust_m_s, scenario.gust_start_s, scenario.gust_length_s,
                       scenario.turbulence_m_s, scenario.turbulence_scale_m, scenario.turbulence_speed_m_s,
@@ -157,8 +157,6 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
         raise InputError("latency_s, sensor_rate_hz: the flights of one batch need the same sensor latency and rate")
     winds = None
     if any(sc.has_wind for sc in scenarios):
-        from ..physics.wind import wind_field
-
         calm = wind_field(duration=scenarios[0].duration_s, dt=setup.controller.dt)  # beside windy flights
         winds = stack([wind(setup, sc) if sc.has_wind else calm for sc in scenarios])
     args = (stack([flight_inputs(setup, sc) for sc in scenarios]), stack([impulse(sc) for sc in scenarios]), winds)

@@ -25,15 +25,16 @@ import numpy as np
 from jax import lax
 
 from .. import cache
-from ..physics.body import BodyState, euler_zxy, quaternion_zxy, rotation_matrix
 from ..control.mahjoubi2012 import ControllerModel, controller_model
 from ..control.protocol import samples_per_cycle
 from ..errors import InputError
-from ..params import Params
-from .plant import Limits, Plant
+from ..params import Params, load_params
+from ..physics.body import BodyState, euler_zxy, quaternion_zxy, rotation_matrix
 from ..physics.vehicle import (Command, VehicleModel, VehicleState, flatten, mean_wrench_at_trim, multirate_step, unflatten,
                                vehicle_model)
 from ..physics.wing import cycle_history, periodic_state, stable_steps
+from ..results import write_json
+from .plant import Limits, Plant
 
 class Setup(NamedTuple):
     vehicle: VehicleModel
@@ -315,9 +316,6 @@ def shipped_trim_key(s: Setup, params: Params) -> str:
 def write_shipped_trims() -> None:
     """Solve the trims of ``SHIPPED_PRESETS`` and write them to wingbeat/presets (``make trims``)."""
     from importlib import resources
-
-    from ..params import load_params
-    from ..results import write_json
 
     entries = {}
     for preset, scheme in SHIPPED_PRESETS:

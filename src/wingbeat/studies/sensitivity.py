@@ -18,6 +18,8 @@ import numpy as np
 import xarray as xr
 from pydantic import BaseModel, ConfigDict, Field
 
+# The flights' modules are imported inside the functions that fly, as in study.py: the command line
+# builds the configuration with this module before anything loads JAX.
 from .. import __version__
 from ..errors import InputError, validated
 from ..params import load_params

@@ -29,6 +29,8 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, field_validator
 from tqdm.auto import tqdm
 
+# The flights' modules are imported inside the functions that fly: the command line checks its
+# options with this module (parse_levels, make_config) before anything loads JAX.
 from .. import __version__, cache
 from ..errors import InputError, validated
 from ..params import load_params
