@@ -16,22 +16,27 @@ if "jax" in sys.modules:  # imported before us: switch it now
 else:
     os.environ["JAX_ENABLE_X64"] = "1"
 
-_EXPORTS = {
+_EXPORTS = {  # public name: the module it lives in
     "load_params": "params", "preset_names": "params", "Params": "params",
     "InputError": "errors", "DivergenceError": "errors",
     "cycle_average": "api", "fly": "api", "Flight": "api", "scenario": "api", "hover": "api", "inputs": "api",
     "get_controller": "api", "flight_setup": "api", "flight_wind": "api", "damping": "api",
     "wind_field": "physics.wind", "WindField": "physics.wind", "wind_at": "physics.wind",
-    "rollout": "sim.plant", "flight_state": "sim.plant", "tick": "sim.plant", "Plant": "sim.plant", "Limits": "sim.plant",
-    "Inputs": "sim.plant", "Impulse": "sim.plant", "NO_IMPULSE": "sim.plant", "Record": "sim.plant", "FlightState": "sim.plant",
-    "clip_command": "sim.plant",
-    "Measurement": "control.protocol", "Reference": "control.protocol", "Mahjoubi2012": "control.mahjoubi2012",
+    "rollout": "sim.plant", "flight_state": "sim.plant", "tick": "sim.plant", "Plant": "sim.plant",
+    "Limits": "sim.plant", "Inputs": "sim.plant", "Impulse": "sim.plant", "NO_IMPULSE": "sim.plant",
+    "Record": "sim.plant", "FlightState": "sim.plant", "clip_command": "sim.plant",
+    "Measurement": "control.protocol", "Reference": "control.protocol",
+    "Mahjoubi2012": "control.mahjoubi2012",
     "make_controller": "control.registry",
     "Command": "physics.vehicle", "VehicleState": "physics.vehicle",
-    "control_authority": "analysis.authority", "averaged_plant": "analysis.averaged", "rollout_averaged": "analysis.averaged",
-    "fly_averaged": "analysis.averaged", "FullAuthority": "control.full_authority", "FullAuthorityGains": "control.full_authority",
-    "SplitCycle": "control.split_cycle", "split_cycle_controller": "control.split_cycle", "stroke_map": "analysis.forcemap",
-    "flight_samples": "analysis.power", "cycle_power": "analysis.power", "stroke_power": "analysis.power", "stroke_arms": "analysis.power",
+    "control_authority": "analysis.authority",
+    "averaged_plant": "analysis.averaged", "rollout_averaged": "analysis.averaged",
+    "fly_averaged": "analysis.averaged",
+    "FullAuthority": "control.full_authority", "FullAuthorityGains": "control.full_authority",
+    "SplitCycle": "control.split_cycle", "split_cycle_controller": "control.split_cycle",
+    "stroke_map": "analysis.forcemap",
+    "flight_samples": "analysis.power", "cycle_power": "analysis.power", "stroke_power": "analysis.power",
+    "stroke_arms": "analysis.power",
     "actuator_power": "report.ti_vs_sc",
 }
 
