@@ -189,7 +189,7 @@ def test_batched_windy_flights_equal_single_flights(params):
 @pytest.mark.parametrize("args, field", [
     (["--turbulence", "-1"], "--turbulence"),
     (["--gust", "1,0,0", "--gust-start", "2", "--gust-length", "2"], "gust"),
-    (["--wind", "nan,0,0"], "wind_m_s"),
+    (["--wind", "nan,0,0"], "--wind"),
     (["--latency", "2"], "--latency"),
     (["--latency", "-0.01"], "--latency"),
 ])

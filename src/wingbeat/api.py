@@ -14,6 +14,16 @@ from .errors import InputError
 from .params import Params, check_set_point, check_stiffness
 
 
+def _warn_far_outside(values: dict) -> None:
+    """``warnings.warn`` for each value far outside its plausible range (wingbeat.ranges), by its Python name."""
+    import warnings
+
+    from .ranges import far_outside
+
+    for line in far_outside(values):
+        warnings.warn(line, UserWarning, stacklevel=3)
+
+
 def _concrete(value) -> float | None:
     """The value as a float, or None for a JAX tracer (under jit, grad or vmap)."""
     try:
@@ -57,6 +67,7 @@ def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | N
         check_stiffness(k_value)
     if psi0_value is not None:
         check_set_point(psi0_value)
+    _warn_far_outside({"k_rot": k_value, "psi0_deg": psi0_value})
     n = params.numerics
     steps = stable_steps(wing_model(params), params.controller.k_max if k_value is None else k_value,
                          n.steps_per_cycle)
@@ -139,11 +150,15 @@ class Flight:
 
 def scenario(name="target-seek", **fields):
     """A validated flight experiment (``wingbeat.scenarios.Scenario``): see its fields for units."""
+    from .ranges import scenario_values
     from .scenarios import Scenario, make_scenario
 
-    if isinstance(name, Scenario):
-        return name.model_copy(update=fields) if fields else name
-    return make_scenario(name=name, **fields)
+    if isinstance(name, Scenario):  # validated again with the new fields (model_copy(update=) would not)
+        sc = make_scenario(**{**name.model_dump(), **fields}) if fields else name
+    else:
+        sc = make_scenario(name=name, **fields)
+    _warn_far_outside(scenario_values(sc))
+    return sc
 
 
 def fly(params: Params, scenario_or_name="target-seek", controller="mahjoubi2012", seed: int | None = None,

@@ -13,7 +13,7 @@ from typing import Annotated, Optional
 import typer
 from typer.exceptions import TyperException
 
-from .errors import DivergenceError, InputError
+from .errors import DivergenceError, InputError, named_as
 
 app = typer.Typer(add_completion=False, no_args_is_help=True, pretty_exceptions_enable=False, rich_markup_mode=None,
                   help="Flapping-wing MAV simulator with tunable-impedance wing joints (Mahjoubi & Byl 2012).")
@@ -37,17 +37,25 @@ def _params(preset: str, config: Optional[Path], sets: Optional[list[str]]):
 
 @app.command()
 def params(preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
-           list_presets: Annotated[bool, typer.Option("--list", help="list the presets")] = False) -> None:
-    """Every parameter with its dotted name, value and unit."""
+           list_presets: Annotated[bool, typer.Option("--list", help="list the presets")] = False,
+           as_json: Annotated[bool, typer.Option("--json", help="print one JSON object, by dotted name")] = False) -> None:
+    """Every parameter with its dotted name, the value the model uses, and unit; "(derived)" marks a
+    value computed from others (the one given for it is then not used)."""
     from .params import parameter_table, preset_names
 
     if list_presets:
         typer.echo("\n".join(preset_names()))
         return
     rows = parameter_table(_params(preset, config, set_))
-    width = max(len(r[0]) for r in rows)
-    for name, value, unit, desc in rows:
-        typer.echo(f"{name:<{width}}  {value!s:<22} {unit:<8} {desc}")
+    if as_json:
+        typer.echo(json.dumps({r.name: {"value": r.value, "unit": r.unit, "description": r.description, "derived": r.derived,
+                                        **({"given": r.given} if r.derived else {})} for r in rows}))
+        return
+    width = max(len(r.name) for r in rows)
+    for r in rows:
+        value = f"{r.value:.4g} (derived)" if r.derived else r.value
+        note = f" [derived; the given {r.given:g} is not used]" if r.derived else ""
+        typer.echo(f"{r.name:<{width}}  {value!s:<22} {r.unit:<8} {r.description}{note}")
 
 
 @app.command()
@@ -61,7 +69,9 @@ def forces(
     from .params import check_joint_setting
 
     p = _params(preset, config, set_)
-    check_joint_setting(k_rot, psi0)
+    with named_as(JOINT_OPTIONS):
+        check_joint_setting(k_rot, psi0)
+    _warn_far_outside({"k_rot": k_rot, "psi0_deg": psi0}, JOINT_OPTIONS)
     _warn_small_psi0([psi0])
     from . import cache
 
@@ -70,7 +80,8 @@ def forces(
     if out is None:  # the same question again is answered from the cache, without importing JAX
         from .forcemap import point_forces
 
-        out = point_forces(p, k_rot, psi0)
+        with named_as(JOINT_OPTIONS):
+            out = point_forces(p, k_rot, psi0)
         cache.store("forces", name, out)
     if as_json:
         typer.echo(json.dumps(out))
@@ -114,17 +125,20 @@ def forcemap(
         if ks[0] <= 0:
             raise InputError("--k-rot: START must be > 0 with --log-k")
         ks = np.geomspace(ks[0], ks[-1], len(ks))
-    for k in ks:
-        check_stiffness(float(k))
-    for value in psis:
-        check_set_point(float(value))
+    with named_as(JOINT_OPTIONS):
+        for k in ks:
+            check_stiffness(float(k))
+        for value in psis:
+            check_set_point(float(value))
     p = _params(preset, config, set_)
     _writable(out)  # before the map is computed, not after
+    _warn_far_outside({"k_rot": ks, "psi0_deg": psis}, JOINT_OPTIONS)
     _warn_small_psi0(psis)
     from .forcemap import force_map
     from .results import write_netcdf
 
-    ds = force_map(p, ks, psis)
+    with named_as(JOINT_OPTIONS):
+        ds = force_map(p, ks, psis)
     write_netcdf(ds, out)
     typer.echo(f"wrote {out} ({ds.sizes['k_rot']} x {ds.sizes['psi0']} points, "
                f"{ds.attrs['steps_per_cycle']} RK4 steps per cycle)")
@@ -133,23 +147,30 @@ def forcemap(
 
 def _stroke_map(out: Path, k_rot, psi0, split_cycle, amplitude_deg, preset, config, set_) -> None:
     """``forcemap --split-cycle ... --amplitude-deg ...``: one wing over its stroke shape, the joint fixed."""
-    from .params import check_amplitude, check_split
+    from .params import check_amplitude, check_set_point, check_split, check_stiffness
 
     if split_cycle is None or amplitude_deg is None:
         raise InputError("--split-cycle and --amplitude-deg: both needed (START:STOP:N)")
     splits, amplitudes = parse_range(split_cycle, "--split-cycle"), parse_range(amplitude_deg, "--amplitude-deg")
-    for value in splits:
-        check_split(float(value))
-    for value in amplitudes:
-        check_amplitude(float(value))
     k = _single_number(k_rot, "--k-rot")
     psi0_deg = _single_number(psi0, "--psi0")
+    with named_as(JOINT_OPTIONS):
+        for value in splits:
+            check_split(float(value))
+        for value in amplitudes:
+            check_amplitude(float(value))
+        if k is not None:
+            check_stiffness(k)
+        if psi0_deg is not None:
+            check_set_point(psi0_deg)
     p = _params(preset, config, set_)
     _writable(out)
+    _warn_far_outside({"k_rot": k, "psi0_deg": psi0_deg}, JOINT_OPTIONS)
     from .forcemap import stroke_map
     from .results import write_netcdf
 
-    ds = stroke_map(p, splits, amplitudes, p.split_cycle.k_rot if k is None else k, 0.0 if psi0_deg is None else psi0_deg)
+    with named_as(JOINT_OPTIONS):
+        ds = stroke_map(p, splits, amplitudes, p.split_cycle.k_rot if k is None else k, 0.0 if psi0_deg is None else psi0_deg)
     write_netcdf(ds, out)
     typer.echo(f"wrote {out} ({ds.sizes['split']} x {ds.sizes['amplitude']} points at k_rot = {ds.attrs['k_rot']} N m/rad, "
                f"psi_0 = {ds.attrs['psi0_deg']} deg, {ds.attrs['steps_per_cycle']} RK4 steps per cycle)")
@@ -226,6 +247,7 @@ SCENARIO_OPTIONS = {"target_m": "--target", "noise_pos_mm": "--noise-pos", "nois
                     "turbulence_m_s": "--turbulence", "turbulence_scale_m": "--turbulence-scale",
                     "latency_s": "--latency", "sensor_rate_hz": "--sensor-rate", "bias_pos_mm": "--bias-pos",
                     "bias_ang_deg": "--bias-ang"}
+JOINT_OPTIONS = {"k_rot": "--k-rot", "psi0_deg": "--psi0", "split": "--split-cycle", "amplitude_deg": "--amplitude-deg"}
 STUDY_OPTIONS = {"config_toml": "--config", "noise_pos_mm": "--noise-pos", "noise_ang_deg": "--noise-ang", "runs": "--runs", "seed": "--seed",
                  "impulse_force_N": "--impulse-force", "impulse_torque_Nm": "--impulse-torque",
                  "duration_s": "--duration", "chunk_size": "--chunk-size", "scenario": "--scenario",
@@ -290,11 +312,13 @@ def fly(
 
     Wind and sensors come from the options or from the [wind] and [sensors] sections of --config."""
     from .api import fly as fly_flight, get_controller
-    from .scenario_config import SCENARIOS, make_scenario
+    from .ranges import scenario_values
+    from .scenario_config import FLIGHT_SECTIONS, SCENARIOS, make_scenario, sensor_ticks
 
     if scenario not in SCENARIOS:
         raise InputError(f"SCENARIO: unknown scenario {scenario!r} (known: {', '.join(SCENARIOS)})")
-    fields = {**_flight_config(config), "name": scenario, "noise_pos_mm": noise_pos, "noise_ang_deg": noise_ang,
+    from_file = _flight_config(config)
+    fields = {**from_file, "name": scenario, "noise_pos_mm": noise_pos, "noise_ang_deg": noise_ang,
               "seed": seed, "duration_s": duration}
     options = {"wind_m_s": _vector(wind, "--wind", "m/s"), "gust_m_s": _vector(gust, "--gust", "m/s"),
                "gust_start_s": gust_start, "gust_length_s": gust_length, "turbulence_m_s": turbulence,
@@ -303,12 +327,19 @@ def fly(
     fields.update({name: value for name, value in options.items() if value is not None})
     if (tgt := _vector(target)) is not None:
         fields["target_m"] = tgt
-    sc = make_scenario(SCENARIO_OPTIONS, **fields)
+    # a field is named as the user gave it: by its flag, or by its key in the config file
+    names = {**SCENARIO_OPTIONS, **{field: f"--config {config} [{section}] {key}" for section, keys in FLIGHT_SECTIONS.items()
+                                    for key, field in keys.items() if field in from_file and options.get(field) is None}}
+    sc = make_scenario(names, **fields)
     if not (math.isfinite(slow) and slow > 0):
         raise InputError(f"--slow: must be > 0 (got {slow})")
     p = _params(preset, config, set_)
+    with named_as(names):
+        sensor_ticks(sc.latency_s, sc.sensor_rate_hz, 1.0 / p.controller.rate_hz)  # now, not after the trim
+    _warn_far_outside(scenario_values(sc), names)
     _writable(out / "summary.json")
-    flight = fly_flight(p, sc, get_controller(controller, p))
+    with named_as(names):
+        flight = fly_flight(p, sc, get_controller(controller, p))
     flight.save(out)
     summary = flight.summary
     if animate:
@@ -350,6 +381,7 @@ def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_
             raise InputError(f"--config: no such file {str(config_file)!r}")
         fields["config_toml"] = config_file.read_text()
     config = make_config(STUDY_OPTIONS, **fields)
+    _check_study_flights(config)
     try:
         summary = run_study(out, config, workers=workers, scheduler=scheduler, force=force,
                             log=lambda m: typer.echo(m, err=True), keep_trajectories=keep_trajectories)
@@ -369,6 +401,29 @@ def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_
         held = f", held within 5 cm {row['held_rate']:.0%}" if "held_rate" in row else ""
         typer.echo(f"  {label}: success {row['success_rate']:.0%} [95 % {lo:.0%}-{hi:.0%}] of {row['flights']}, median arrival "
                    f"{'-' if med is None else f'{med:.2f} s'}{held}")
+
+
+def _check_study_flights(config) -> None:
+    """A study's levels as the flight fields they become: one no flight can have is an error now, naming
+    its flag (not when its chunk runs); one far outside the paper's scale gets a warning."""
+    from .scenario_config import make_scenario
+
+    names = {**STUDY_OPTIONS, "gust_m_s": "--gust", "turbulence_m_s": "--turbulence"}
+    base = {"name": config.scenario, "duration_s": config.duration_s}
+    flights = [{"noise_pos_mm": v} for v in config.noise_pos_mm] + [{"noise_ang_deg": v} for v in config.noise_ang_deg]
+    values = {"duration_s": config.duration_s, "noise_pos_mm": config.noise_pos_mm, "noise_ang_deg": config.noise_ang_deg}
+    if config.kind == "wind" and config.disturbance == "gust":
+        flights += [{"gust_m_s": (v, 0.0, 0.0), "gust_start_s": config.gust_start_s, "gust_length_s": config.gust_length_s}
+                    for v in config.wind_m_s]
+        values.update(gust_m_s=config.wind_m_s, gust_length_s=config.gust_length_s)
+    elif config.kind == "wind":
+        flights += [{"turbulence_m_s": v} for v in config.wind_m_s]
+        values["turbulence_m_s"] = config.wind_m_s
+    elif config.kind == "perturbation":
+        values.update(impulse_force_N=config.impulse_force_N, impulse_torque_Nm=config.impulse_torque_Nm)
+    for flight in flights:
+        make_scenario(names, **base, **flight)
+    _warn_far_outside(values, names)
 
 
 @study_app.command("noise")
@@ -517,6 +572,14 @@ def parse_range(text: str, name: str):
     if n < 1 or (n == 1 and start != stop):
         raise InputError(f"{name}: N must be >= 2 (or 1 with START = STOP), got {n}")
     return np.linspace(start, stop, n)
+
+
+def _warn_far_outside(values: dict, names: dict[str, str]) -> None:
+    """A warning on stderr for each value far outside its plausible range (wingbeat.ranges)."""
+    from .ranges import far_outside
+
+    for line in far_outside(values, names):
+        typer.echo(f"wingbeat: warning: {line}", err=True)
 
 
 def _warn_small_psi0(values) -> None:

@@ -13,7 +13,7 @@ import math
 import tomllib
 from importlib import resources
 from pathlib import Path
-from typing import Any, Literal
+from typing import Any, Literal, NamedTuple
 
 from pydantic import BaseModel, ConfigDict, Field, model_validator
 
@@ -289,8 +289,27 @@ def _sections() -> dict[str, type[Section]]:
     return {name: f.annotation for name, f in Params.model_fields.items()}  # type: ignore[misc]
 
 
-def parameter_table(params: Params) -> list[tuple[str, Any, str, str]]:
-    """(dotted name, value, unit, description) for every parameter."""
+class ParameterRow(NamedTuple):
+    name: str          # dotted, e.g. wing.J_psi
+    value: Any         # what the model uses
+    unit: str
+    description: str
+    derived: bool      # computed from other parameters; the value given for it (``given``) is not used
+    given: Any = None
+
+
+def derived_values(params: Params) -> dict[str, Any]:
+    """Parameters the model computes from others rather than reads: dotted name -> the value it uses.
+
+    Only the body's inertia, with ``body.inertia = "geometry"`` (the wingbeat-physical preset)."""
+    if params.body.inertia != "geometry":
+        return {}
+    return dict(zip(("body.J_xx", "body.J_yy", "body.J_zz"), params.body.inertia_diagonal))
+
+
+def parameter_table(params: Params) -> list[ParameterRow]:
+    """Every parameter with the value the model uses; derived ones (:func:`derived_values`) marked."""
+    derived = derived_values(params)
     rows = []
     for sec_name, sec_cls in _sections().items():
         section = getattr(params, sec_name)
@@ -299,7 +318,12 @@ def parameter_table(params: Params) -> list[tuple[str, Any, str, str]]:
             value = getattr(section, name)
             if isinstance(value, BaseModel):
                 value = "table"
-            rows.append((f"{sec_name}.{name}", value, extra.get("unit", ""), field.description or ""))
+            dotted = f"{sec_name}.{name}"
+            unit, description = extra.get("unit", ""), field.description or ""
+            if dotted in derived:
+                rows.append(ParameterRow(dotted, derived[dotted], unit, description, True, value))
+            else:
+                rows.append(ParameterRow(dotted, value, unit, description, False))
     return rows
 
 
@@ -441,25 +465,25 @@ def with_overrides(params: Params, **sections: dict[str, Any]) -> Params:
 # --------------------------------------------------------------------------- joint settings
 
 
-def check_stiffness(k_rot: float) -> None:
+def check_stiffness(k_rot: float, name: str = "k_rot") -> None:
     """A wing joint needs a finite, positive stiffness."""
     if not math.isfinite(k_rot) or k_rot <= 0:
-        raise InputError(f"--k-rot: stiffness must be a finite number > 0 N m/rad (got {k_rot})")
+        raise InputError(f"{name}: stiffness must be a finite number > 0 N m/rad (got {k_rot})")
 
 
-def check_set_point(psi0_deg: float) -> None:
+def check_set_point(psi0_deg: float, name: str = "psi0_deg") -> None:
     """A set point must lie strictly inside (-90, 90) deg."""
     if not math.isfinite(psi0_deg) or abs(psi0_deg) >= 90:
-        raise InputError(f"--psi0: set point must satisfy |psi_0| < 90 deg (got {psi0_deg})")
+        raise InputError(f"{name}: set point must satisfy |psi_0| < 90 deg (got {psi0_deg})")
 
 
-def check_split(split: float, name: str = "--split-cycle") -> None:
+def check_split(split: float, name: str = "split") -> None:
     """A split cycle (the downstroke's fraction of the period) must lie strictly inside (0.2, 0.8)."""
     if not math.isfinite(split) or not 0.2 < split < 0.8:
         raise InputError(f"{name}: split cycle must satisfy 0.2 < tau < 0.8 (got {split})")
 
 
-def check_amplitude(amplitude_deg: float, name: str = "--amplitude-deg") -> None:
+def check_amplitude(amplitude_deg: float, name: str = "amplitude_deg") -> None:
     """A stroke amplitude must lie strictly inside (0, 90) deg."""
     if not math.isfinite(amplitude_deg) or not 0 < amplitude_deg < 90:
         raise InputError(f"{name}: stroke amplitude must satisfy 0 < amplitude < 90 deg (got {amplitude_deg})")

@@ -101,18 +101,9 @@ class Plant:
 
     def with_sensors(self, latency_s: float = 0.0, sample_rate_hz: float | None = None) -> Plant:
         """This plant with a measurement latency [s] (0 to 1) and a sensor sample rate (None: every tick)."""
-        if not (math.isfinite(latency_s) and 0.0 <= latency_s <= 1.0):
-            raise InputError(f"latency_s: must be within [0, 1] s (got {latency_s})")
-        ticks = latency_s / self.dt
-        whole = math.floor(ticks + 1e-9)  # 0.03 s / 0.01 s is 3 ticks, not 2.9999...
-        fraction = ticks - whole if ticks - whole > 1e-9 else 0.0
-        hold = 1
-        if sample_rate_hz is not None:
-            ratio = 1.0 / (sample_rate_hz * self.dt) if sample_rate_hz > 0 else math.inf
-            hold = round(ratio) if math.isfinite(ratio) else 0
-            if not (hold >= 1 and abs(ratio - hold) < 1e-9):
-                raise InputError(f"sensor_rate_hz: must divide the control rate {1 / self.dt:g} Hz "
-                                 f"(e.g. {1 / self.dt / 2:g}, {1 / self.dt / 4:g}; got {sample_rate_hz})")
+        from .scenario_config import sensor_ticks
+
+        whole, fraction, hold = sensor_ticks(latency_s, sample_rate_hz, self.dt)
         return dataclasses.replace(self, latency_ticks=whole, hold_ticks=hold, latency_fraction=fraction)
 
     @property

@@ -118,6 +118,29 @@ def flight_fields(data: dict) -> dict:
     return out
 
 
+def sensor_ticks(latency_s: float, sensor_rate_hz: float | None, dt: float) -> tuple[int, float, int]:
+    """A latency [s] and a sensor sample rate [Hz] (None: every tick) at the control step ``dt`` [s], as
+    (whole ticks of latency, the fraction of a tick left over, ticks each sample is held).
+
+    The rules the model cannot break, each an InputError naming its field: a latency within [0, 1] s,
+    a sample rate that divides the control rate."""
+    from .errors import InputError
+
+    if not (math.isfinite(latency_s) and 0.0 <= latency_s <= 1.0):
+        raise InputError(f"latency_s: must be within [0, 1] s (got {latency_s})")
+    ticks = latency_s / dt
+    whole = math.floor(ticks + 1e-9)  # 0.03 s / 0.01 s is 3 ticks, not 2.9999...
+    fraction = ticks - whole if ticks - whole > 1e-9 else 0.0
+    hold = 1
+    if sensor_rate_hz is not None:
+        ratio = 1.0 / (sensor_rate_hz * dt) if sensor_rate_hz > 0 else math.inf
+        hold = round(ratio) if math.isfinite(ratio) else 0
+        if not (hold >= 1 and abs(ratio - hold) < 1e-9):
+            raise InputError(f"sensor_rate_hz: must divide the control rate {1 / dt:g} Hz "
+                             f"(e.g. {1 / dt / 2:g}, {1 / dt / 4:g}; got {sensor_rate_hz:g})")
+    return whole, fraction, hold
+
+
 def make_scenario(names: dict[str, str] | None = None, **fields) -> Scenario:
     """A validated :class:`Scenario`; a bad field is an InputError naming it (or ``names[field]``) and its rule."""
     return validated(Scenario, fields, names)
