@@ -51,8 +51,8 @@ PLAUSIBLE: dict[str, Plausible] = {
     "turbulence_m_s": Plausible(0.0, 3.0, "m/s", "severe low-altitude turbulence has sigma = 0.1 W_20 = 2.3 m/s "
                                                  "(MIL-HDBK-1797, W_20 = 45 knots)"),
     "turbulence_scale_m": Plausible(0.2, 533.0, "m", "the wind is taken at the centre of mass, so eddies smaller than "
-                                                     "the vehicle (0.15 m across) are not resolved; 533 m is "
-                                                     "MIL-HDBK-1797's scale above 2000 ft"),
+                                                     "the vehicle (about 0.17 m from wing tip to wing tip) are not "
+                                                     "resolved; 533 m is MIL-HDBK-1797's scale above 2000 ft"),
     "latency_s": Plausible(0.0, 0.1, "s", "ten control ticks, and the body's slowest time constant "
                                           "(roll, J_xx / b_omega = 0.1 s); motion capture takes a few ms"),
     "noise_pos_mm": Plausible(0.0, 20.0, "mm", "ten times the 2 mm the paper's controller handles (Section 7.4)"),
