@@ -1,0 +1,23 @@
+"""The TI-against-SC power numbers (wingbeat.comparison.actuator_power): bandwidth on the samples' own time step."""
+
+import numpy as np
+
+from wingbeat import flight as F
+from wingbeat import scenarios as S
+from wingbeat.comparison import actuator_power
+
+
+def test_stroke_bandwidth_is_the_wing_beat_frequency(params):
+    """A TI flight of five whole stroke cycles, sampled at every wing step: the stroke phi_0 cos(omega t)
+    + beta has its power at the wing beat (25 Hz, a bin of the 5-cycle spectrum), so its f_95 is that
+    frequency exactly, and the samples span the flight's time at the wing step."""
+    setup = F.setup(params)
+    rec, _ = S.fly(setup, S.make_scenario(name="target-seek", duration_s=0.19))
+    ticks = len(rec.crash)
+    span = ticks * setup.controller.dt
+    assert abs(span * params.stroke.frequency_hz - 5) < 1e-9  # whole cycles: 25 Hz is a bin
+    out = actuator_power(setup, params, rec)
+    assert out["stroke_f95_hz"] == params.stroke.frequency_hz
+    bins = out["joint_f95_hz"] * span
+    assert out["joint_f95_hz"] > 0 and abs(bins - round(bins)) < 1e-9  # on the spectrum's grid too
+    assert len(out["cycle_power_W_per_N"]) == 5 and np.all(np.asarray(out["cycle_power_W_per_N"]) > 0)
