@@ -198,6 +198,7 @@ def test_noise_is_a_pure_function_of_the_seed(setup):
     np.testing.assert_array_equal(clean.measured_position, clean.position)  # noise only in what is measured
 
 
+@pytest.mark.source_guard  # fails on any edit of a trim source: not a physics check (tools/mutants.py skips it)
 def test_the_shipped_trim_is_what_the_code_solves(params, monkeypatch, tmp_path):
     """wingbeat/presets/trims.json saves a newcomer's first flight the trim solve.  It must be what
     solve_trim gives now: if this fails, the default preset or a module of flight.TRIM_SOURCES

@@ -4,8 +4,10 @@ Each mutation is one plausible one-line physics bug: (file under src/wingbeat, e
 replacement, the tests that should catch it).  The script first checks that every original text occurs
 exactly once (a file edited since the list was written makes it stop, naming the stale patterns), then
 copies src/ and tests/ to a temporary folder once and, for each mutation in turn, writes the mutated
-file there, runs its tests (stopping at the first failure) and puts the file back.  The working tree
-is never touched.  Exit status: 0 if every mutation is caught, 1 if one is missed, 2 on a stale pattern.
+file there, runs its tests (stopping at the first failure; tests marked ``source_guard`` are not run,
+see :func:`run_tests`), reports the test that caught it and puts the file back.  The caches are off
+(``WINGBEAT_CACHE_DIR=off``, which tests/conftest.py keeps).  The working tree is never touched.
+Exit status: 0 if every mutation is caught, 1 if one is missed, 2 on a stale pattern.
 
     python tools/mutants.py            # all of them
     python tools/mutants.py body aero  # those whose name contains one of the words
@@ -127,6 +129,50 @@ MUTANTS = [
     Mutant("controller: Eq 38 without |roll|", "controller.py", "1.0 - model.eta * jnp.abs(roll)", "1.0 - model.eta * roll",
            CONTROL),
     Mutant("controller: derivative term sign", "controller.py", "Kp * error - Kd * speed", "Kp * error + Kd * speed", CONTROL),
+    # the kinds of bug a held-out trial found unseen (issue 21): moving air, sensors, power, the newer modules
+    Mutant("wind: frozen turbulence carried upwind", "wind.py",
+           "tau = t - jnp.dot(jnp.asarray(position), adv) / jnp.dot(adv, adv)",
+           "tau = t + jnp.dot(jnp.asarray(position), adv) / jnp.dot(adv, adv)", ("tests/test_wind.py",)),
+    Mutant("wind: vertical Dryden component on the longitudinal filter", "wind.py",
+           "for i, (num, den) in enumerate((forms[0], forms[1], forms[1])):",
+           "for i, (num, den) in enumerate((forms[0], forms[1], forms[0])):", ("tests/test_wind.py",)),
+    Mutant("plant: fractional-latency weights swapped", "plant.py",
+           "(1.0 - f) * history[m] + f * history[m + 1]", "f * history[m] + (1.0 - f) * history[m + 1]",
+           ("tests/test_latency.py",)),
+    Mutant("vehicle: body-relative omega x root, a sign in z", "vehicle.py", "vz + p * y0 - q * u0", "vz + p * y0 + q * u0",
+           ("tests/test_body_relative.py",)),
+    Mutant("vehicle: body-relative omega x span, a sign in z", "vehicle.py", "side * p * cos_phi - q * sin_phi",
+           "side * p * cos_phi + q * sin_phi", ("tests/test_body_relative.py",)),
+    Mutant("power: muscle 1's rate without the set point's", "power.py", "spring_force(joint, d1) * (x_c_dot + x_d_dot)",
+           "spring_force(joint, d1) * x_c_dot", ("tests/test_power.py",)),
+    Mutant("power: rotational thrust share with sin psi", "power.py", "psi_dot * jnp.cos(psi)  # Eq 25's part of F_T",
+           "psi_dot * jnp.sin(psi)  # Eq 25's part of F_T", ("tests/test_power.py",)),
+    Mutant("split_cycle: upper amplitude limit in degrees", "split_cycle.py",
+           "upper = np.array([*[math.radians(sc.amplitude_max_deg)] * 2,", "upper = np.array([*[sc.amplitude_max_deg] * 2,",
+           ("tests/test_split_cycle_limits.py",)),
+    Mutant("averaged: the impulse's torque from its force", "averaged.py", "tuple(overlap[i] * impulse.torque))",
+           "tuple(overlap[i] * impulse.force))", ("tests/test_averaged_impulse.py",)),
+    Mutant("authority: stiffness scaled by the full range", "authority.py", "half_k = 0.5 * (c.k_max - c.k_min)",
+           "half_k = c.k_max - c.k_min", ("tests/test_authority_scales.py",)),
+    Mutant("envs: observed velocity reversed", "envs.py", "rates = (now - past) / T", "rates = (past - now) / T",
+           ("tests/test_envs_observations.py",)),
+    Mutant("envs: angle noise in degrees as radians", "envs.py", "[math.radians(noise_ang_deg)] * 3", "[noise_ang_deg] * 3",
+           ("tests/test_envs_observations.py",)),
+    Mutant("study: noise seed without the position level", "study.py",
+           '"flight_seed": _seed(config.seed, _bits(pos), _bits(ang), r)', '"flight_seed": _seed(config.seed, _bits(ang), r)',
+           ("tests/test_study_flights.py",)),
+    Mutant("study: gust heading from +y", "study.py", "direction = (math.cos(heading), math.sin(heading), 0.0)",
+           "direction = (math.sin(heading), math.cos(heading), 0.0)", ("tests/test_study_flights.py",)),
+    Mutant("comparison: power samples a control tick apart", "comparison.py", "dt = setup.controller.dt / n",
+           "dt = setup.controller.dt", ("tests/test_comparison_power.py",)),
+    Mutant("params: the right wing's amplitude checked as the left's", "params.py",
+           "amplitude = self.phi_0_deg + sign * self.amplitude_offset_deg",
+           "amplitude = self.phi_0_deg + self.amplitude_offset_deg", ("tests/test_params_wings.py",)),
+    Mutant("cache: source fingerprint of the file names", "cache.py", "digest.update(path.read_bytes())",
+           "digest.update(path.name.encode())", ("tests/test_cache_keys.py",)),
+    Mutant("cli: forces answer cache keyed without --k-rot", "cli.py",
+           'cache.key("forces", p.model_dump(mode="json"), k_rot, psi0)', 'cache.key("forces", p.model_dump(mode="json"), psi0)',
+           ("tests/test_cache_keys.py",)),
 ]
 
 
@@ -143,13 +189,18 @@ def check_patterns(mutants) -> list[str]:
 
 
 def run_tests(tree: Path, tests, env) -> tuple[int, str]:
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", *tests]
+    """pytest's exit status and what to report: the first failing test's id, else its last line.
+
+    Tests marked ``source_guard`` fail on any edit of the source they guard (the shipped trim's), so
+    they would count every mutant there as caught: they are not run."""
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-m", "not source_guard", *tests]
     try:
         out = subprocess.run(cmd, cwd=tree, env=env, capture_output=True, text=True, timeout=TIMEOUT_S)
     except subprocess.TimeoutExpired:
         return -1, "timed out"
     lines = [ln for ln in out.stdout.splitlines() if ln.strip()]
-    return out.returncode, lines[-1] if lines else out.stderr.strip()[-200:]
+    failed = [ln.split(" - ")[0].split(" ", 1)[1] for ln in lines if ln.startswith(("FAILED ", "ERROR "))]
+    return out.returncode, failed[0] if failed else lines[-1] if lines else out.stderr.strip()[-200:]
 
 
 def main(argv: list[str]) -> int:
@@ -194,7 +245,8 @@ def main(argv: list[str]) -> int:
                 return 2
             verdict = {0: "MISSED", -1: "caught (tests timed out)"}.get(code, "caught")
             missed += code == 0
-            print(f"[{i:2d}/{len(chosen)}] {verdict:8s} {time.perf_counter() - start:5.0f} s  {m.name}  ({last})", flush=True)
+            by = f"by {last}" if verdict == "caught" else last
+            print(f"[{i:2d}/{len(chosen)}] {verdict:8s} {time.perf_counter() - start:5.0f} s  {m.name}  ({by})", flush=True)
     print(f"{len(chosen) - missed} of {len(chosen)} mutations caught" + (f", {missed} MISSED" if missed else ""))
     return 1 if missed else 0
 
