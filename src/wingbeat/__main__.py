@@ -21,10 +21,11 @@ def _exit_now(code: int) -> None:
     import os
     import threading
 
-    for thread in threading.enumerate():
-        if thread is not threading.main_thread() and not thread.daemon:
-            thread.join()
-    atexit._run_exitfuncs()  # noqa: SLF001 - what interpreter shutdown would call
+    # What interpreter shutdown calls, in its order.  threading._shutdown first runs the hooks that
+    # let idle ThreadPoolExecutor workers (dask's, for one) end, then joins the other threads:
+    # joining those workers without the hooks waits forever.
+    threading._shutdown()  # noqa: SLF001
+    atexit._run_exitfuncs()  # noqa: SLF001
     for stream in (sys.stdout, sys.stderr):
         try:
             stream.flush()

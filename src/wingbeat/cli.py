@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
@@ -337,6 +338,20 @@ KeepOpt = Annotated[bool, typer.Option("--keep-trajectories", help="also keep ev
                                                                    "OUT/trajectories.zarr (xarray.open_zarr)")]
 
 
+@contextlib.contextmanager
+def _interrupted(ctx: typer.Context, what: str, folder: Path):
+    """Ctrl-C in a resumable command: one line (what is safe, the command that resumes), exit status 130."""
+    from .study import Interrupted
+
+    try:
+        yield
+    except Interrupted as exc:
+        again = shlex.join(["wingbeat", *(ctx.find_root().obj or {}).get("argv", sys.argv[1:])])
+        typer.echo(f"wingbeat: interrupted: {exc.safe} of {exc.total} {what} are safe in {folder}; "
+                   f"resume with: {again}", err=True)
+        raise typer.Exit(130) from None
+
+
 def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_file: Optional[Path],
                keep_trajectories: bool = False, **fields) -> None:
     from .study import make_config, run_study
@@ -350,15 +365,9 @@ def _run_study(ctx: typer.Context, out: Path, workers, scheduler, force, config_
             raise InputError(f"--config: no such file {str(config_file)!r}")
         fields["config_toml"] = config_file.read_text()
     config = make_config(STUDY_OPTIONS, **fields)
-    try:
+    with _interrupted(ctx, "chunks", out / "chunks"):
         summary = run_study(out, config, workers=workers, scheduler=scheduler, force=force,
                             log=lambda m: typer.echo(m, err=True), keep_trajectories=keep_trajectories)
-    except KeyboardInterrupt:
-        safe = len(list((out / "chunks").glob("chunk-*.nc")))
-        again = shlex.join(["wingbeat", *(ctx.find_root().obj or {}).get("argv", sys.argv[1:])])
-        typer.echo(f"wingbeat: interrupted: {safe} of {config.chunks} chunks are safe in {out / 'chunks'}; "
-                   f"resume with: {again}", err=True)
-        raise typer.Exit(130) from None
     typer.echo(f"wrote {out}/results.nc, summary.json, success.png ({config.flights} flights)")
     for row in summary.get("pairs", [summary.get("overall")]):
         label = (f"noise {row['noise_pos_mm']:g} mm / {row['noise_ang_deg']:g} deg" if "noise_pos_mm" in row
@@ -445,6 +454,7 @@ def study_wind(
 
 @app.command()
 def sensitivity(
+    ctx: typer.Context,
     out: Annotated[Path, typer.Option("--out", help="folder (resumed if it holds this run)")],
     seeds: Annotated[int, typer.Option("--seeds", help="seeded 2 mm / 1 deg flights per variant (the 7.4 rate)")] = 100,
     seed: SeedOpt = 0,
@@ -459,8 +469,9 @@ def sensitivity(
         raise InputError(f"--workers: need at least 1 worker (got {workers})")
     config = make_config({"seeds": "--seeds", "seed": "--seed", "change": "--change", "preset": "--preset"},
                          seeds=seeds, seed=seed, change=change, preset=preset)
-    table = run_sensitivity(out, config, workers=workers, scheduler=scheduler, force=force,
-                            log=lambda m: typer.echo(m, err=True))
+    with _interrupted(ctx, "variants", out / "chunks"):
+        table = run_sensitivity(out, config, workers=workers, scheduler=scheduler, force=force,
+                                log=lambda m: typer.echo(m, err=True))
     typer.echo(table)
     typer.echo(f"wrote {out}/results.nc, table.md, tornado.png")
 

@@ -1,4 +1,4 @@
-"""Writing results safely: every file appears whole or not at all."""
+"""Writing results safely: every file appears whole or not at all, and a Ctrl-C waits for it."""
 
 from __future__ import annotations
 
@@ -6,7 +6,28 @@ import contextlib
 import json
 import os
 import secrets
+import signal
+import threading
 from pathlib import Path
+
+
+@contextlib.contextmanager
+def ctrl_c_held():
+    """Hold a Ctrl-C (SIGINT) back until the block has ended, then deliver it.
+
+    A KeyboardInterrupt raised inside xarray's netCDF writer can leave its file lock taken: the
+    writer's own clean-up then waits for that lock forever.  Writes are short, so the wait is too."""
+    if threading.current_thread() is not threading.main_thread() or signal.getsignal(signal.SIGINT) is None:
+        yield  # signals reach only the main thread; None: a handler not set from Python, left alone
+        return
+    caught = []
+    previous = signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+        if caught:
+            signal.raise_signal(signal.SIGINT)  # to the handler that was there: KeyboardInterrupt, usually
 
 
 @contextlib.contextmanager
@@ -27,8 +48,9 @@ def atomic_path(path: Path):
 
 
 def write_netcdf(ds, path: Path) -> Path:
-    """An xarray Dataset, or a :class:`wingbeat.scenarios.Trajectory`, as netCDF4."""
-    with atomic_path(path) as tmp:
+    """An xarray Dataset, or a :class:`wingbeat.scenarios.Trajectory`, as netCDF4 (a Ctrl-C meanwhile
+    takes effect once it is written: :func:`ctrl_c_held`)."""
+    with ctrl_c_held(), atomic_path(path) as tmp:
         if hasattr(ds, "to_netcdf"):
             ds.to_netcdf(tmp, format="NETCDF4")
         else:

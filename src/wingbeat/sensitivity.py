@@ -5,7 +5,8 @@ rest fixed, trims the vehicle again and flies, as one vmap batch of 6 s flights:
 (reorient, arrival and altitude-settling times, final error), the Section 7.5 perturbation (recovery
 time) and ``seeds`` noisy target seeks at 2 mm / 1 deg (the 7.4 success rate).  Variant 0 is the preset
 itself.  As in a study (wingbeat.study), a variant is a chunk, written atomically to
-``DIR/chunks/chunk-NNNNN.nc`` and never recomputed (resumable), computed in-process or on Dask workers.
+``DIR/chunks/chunk-NNNNN.nc`` with its checksum and never recomputed while it matches it (resumable),
+computed in-process or on Dask workers; Ctrl-C stops it within seconds.
 """
 
 from __future__ import annotations
@@ -110,12 +111,17 @@ def _chunk_path(folder: Path, index: int) -> Path:
 
 
 def _write_variant(folder: Path, index: int, result: dict) -> None:
+    from .study import write_chunk
+
     ds = xr.Dataset({k: ("variant", [v]) for k, v in result.items()}, coords={"variant": [index]})
-    write_netcdf(ds, _chunk_path(folder, index))
+    write_chunk(ds, _chunk_path(folder, index))
 
 
-def prepare(folder: Path, config: SensitivityConfig, force: bool = False) -> list[int]:
-    """Check or write DIR/sensitivity.json; return the variants still to compute."""
+def prepare(folder: Path, config: SensitivityConfig, force: bool = False, log=print) -> list[int]:
+    """Check or write DIR/sensitivity.json; return the variants still to compute (missing, or not
+    matching their checksum: each of those is one line to ``log``)."""
+    from .study import chunks_to_compute
+
     folder = Path(folder)
     stored = folder / "sensitivity.json"
     record = {"config": config.model_dump(mode="json"), "wingbeat_version": __version__}
@@ -127,30 +133,37 @@ def prepare(folder: Path, config: SensitivityConfig, force: bool = False) -> lis
         if not force:
             raise InputError(f"--out: {str(folder)!r} holds a different sensitivity run (see its sensitivity.json); "
                              "use another folder or --force to replace it")
-        for path in (folder / "chunks").glob("chunk-*.nc"):
+        for path in (folder / "chunks").glob("chunk-*.nc*"):  # with their checksums
             path.unlink()
     load_params(config.preset)  # a bad preset is an input error now, not in a worker
     write_json(record, stored)
-    return [i for i in range(len(config.variants)) if not _chunk_path(folder, i).is_file()]
+    return chunks_to_compute(folder, len(config.variants), log)
 
 
 def run_sensitivity(folder, config: SensitivityConfig, workers: int | None = None, scheduler: str | None = None,
                     force: bool = False, log=print) -> str:
-    """Compute the missing variants, then write results.nc, table.md and tornado.png; return the table."""
-    from .study import _client, run_pieces
+    """Compute the missing variants (and those that do not match their checksum), then write results.nc,
+    table.md and tornado.png; return the table.  Ctrl-C raises :class:`wingbeat.study.Interrupted`."""
+    from .study import Interrupted, _client, run_pieces
 
     folder = Path(folder)
-    todo = prepare(folder, config, force)
-    if len(todo) < len(config.variants):
-        log(f"resuming: {len(config.variants) - len(todo)} of {len(config.variants)} variants already in {folder}")
+    todo = prepare(folder, config, force, log)
+    safe = len(config.variants) - len(todo)
+    if safe:
+        log(f"resuming: {safe} of {len(config.variants)} variants already in {folder}")
     config_json = config.model_dump_json()
     client, cluster = _client(workers, scheduler) if todo and (workers or scheduler) else (None, None)
 
     def done(i, result):
-        log(f"sensitivity: variant {i + 1} of {len(config.variants)} done")
+        nonlocal safe
         _write_variant(folder, i, result)
+        safe += 1
+        log(f"sensitivity: variant {i + 1} of {len(config.variants)} done")
 
-    run_pieces(run_variant, config_json, todo, client, cluster, done)
+    try:
+        run_pieces(run_variant, config_json, todo, client, cluster, done)
+    except KeyboardInterrupt:
+        raise Interrupted(safe, len(config.variants)) from None
     return finish(folder, config)
 
 

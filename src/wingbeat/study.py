@@ -2,9 +2,12 @@
 
 A study is a list of flights fixed by its configuration (the seed included).  Flights are grouped
 into chunks of ``chunk_size``; each chunk runs as one vmap batch and is written atomically to
-``DIR/chunks/chunk-NNNNN.nc``.  A chunk on disk is never recomputed, so an interrupted study
-resumes where it stopped, and since a chunk's numbers depend only on the configuration, the
-results are the same (bitwise) whether it ran in-process, on a local cluster or a remote one.
+``DIR/chunks/chunk-NNNNN.nc``, with its SHA-256 beside it (``chunk-NNNNN.nc.sha256``, as
+``sha256sum`` writes it).  A chunk on disk that matches its checksum is never recomputed, so an
+interrupted study resumes where it stopped; one that does not (or has none) is reported and
+computed again.  Since a chunk's numbers depend only on the configuration, the results are the
+same (bitwise) whether it ran in-process, on a local cluster or a remote one, in one go or resumed.
+Ctrl-C stops a study within seconds (:class:`Interrupted`, a KeyboardInterrupt), on Dask too.
 
 Work runs in the current process by default; ``workers`` starts a Dask ``LocalCluster`` of that
 many processes, ``scheduler`` connects to an existing one.  Workers compute and return a chunk;
@@ -18,9 +21,14 @@ fills in only what is missing.  Read it with ``xarray.open_zarr``.
 
 from __future__ import annotations
 
+import contextlib
+import hashlib
 import json
+import logging
 import math
 import shutil
+import signal
+import threading
 from functools import lru_cache, partial
 from pathlib import Path
 from typing import Literal
@@ -32,7 +40,7 @@ from tqdm.auto import tqdm
 from . import __version__, cache
 from .errors import InputError, validated
 from .params import load_params
-from .results import write_json, write_netcdf
+from .results import atomic_path, ctrl_c_held, write_json, write_netcdf, write_text
 
 SUCCESS_RADIUS = 0.05  # m: arrived (and stayed) within this of the target by the end
 TRAJECTORIES = "trajectories.zarr"
@@ -240,13 +248,59 @@ def _chunk_path(folder: Path, chunk: int) -> Path:
     return folder / "chunks" / f"chunk-{chunk:05d}.nc"
 
 
+def _sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as f:
+        for block in iter(lambda: f.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def _sum_path(path: Path) -> Path:
+    return path.with_name(path.name + ".sha256")
+
+
+def write_chunk(ds, path: Path) -> None:
+    """``ds`` as netCDF at ``path``, its checksum beside it.  The checksum is in place before the
+    chunk: a chunk on disk always has one (a stale one, if cut off in between: recomputed)."""
+    with ctrl_c_held(), atomic_path(path) as tmp:
+        ds.to_netcdf(tmp, format="NETCDF4")
+        write_text(f"{_sha256(tmp)}  {path.name}\n", _sum_path(path))
+
+
+def chunk_fault(path: Path) -> str | None:
+    """Why the chunk at ``path`` cannot be used (missing, no checksum, another checksum), or None."""
+    if not path.is_file():
+        return "missing"
+    try:
+        expected = _sum_path(path).read_text().split()[0]
+    except (OSError, IndexError):
+        return f"no checksum ({_sum_path(path).name})"
+    if _sha256(path) != expected:
+        return f"does not match its checksum ({_sum_path(path).name})"
+    return None
+
+
+def chunks_to_compute(folder: Path, count: int, log) -> list[int]:
+    """The chunks of ``count`` to compute: missing ones, and (with one line to ``log`` each) those
+    that do not match their checksum."""
+    todo = []
+    for c in range(count):
+        fault = chunk_fault(_chunk_path(folder, c))
+        if fault is not None:
+            todo.append(c)
+            if fault != "missing":
+                log(f"wingbeat: {_chunk_path(folder, c)} {fault}: computing it again")
+    return todo
+
+
 def _write_chunk(folder: Path, chunk: int, result: dict) -> None:
     import xarray as xr
 
     ds = xr.Dataset({k: ("flight", v) for k, v in result.items() if k not in ("flight", *KEPT)},
                     coords={"flight": result["flight"]})
     ds["crashed"] = ds.crashed.astype("i1")
-    write_netcdf(ds, _chunk_path(folder, chunk))
+    write_chunk(ds, _chunk_path(folder, chunk))
 
 
 def _write_trajectories(folder: Path, config: StudyConfig, result: dict) -> None:
@@ -255,12 +309,14 @@ def _write_trajectories(folder: Path, config: StudyConfig, result: dict) -> None
     import xarray as xr
 
     store = folder / TRAJECTORIES
-    if not store.exists():
-        _create_store(store, config, result)
-    region = {"flight": slice(int(result["flight"][0]), int(result["flight"][-1]) + 1)}
-    xr.Dataset({name: (dims, data) for name, (dims, data, _) in result["trajectories"].items()}).to_zarr(
-        store, region=region, mode="r+")
-    xr.Dataset({"written": ("flight", np.ones(len(result["flight"]), "i1"))}).to_zarr(store, region=region, mode="r+")
+    with ctrl_c_held():  # as for a netCDF file: a Ctrl-C waits for the write
+        if not store.exists():
+            _create_store(store, config, result)
+        region = {"flight": slice(int(result["flight"][0]), int(result["flight"][-1]) + 1)}
+        xr.Dataset({name: (dims, data) for name, (dims, data, _) in result["trajectories"].items()}).to_zarr(
+            store, region=region, mode="r+")
+        xr.Dataset({"written": ("flight", np.ones(len(result["flight"]), "i1"))}).to_zarr(store, region=region,
+                                                                                           mode="r+")
 
 
 def _create_store(store: Path, config: StudyConfig, result: dict) -> None:
@@ -294,7 +350,8 @@ def _stored_trajectories(folder: Path, config: StudyConfig) -> np.ndarray:
     store = folder / TRAJECTORIES
     if not store.exists():
         return np.zeros(config.chunks, bool)
-    written = np.resize(xr.open_zarr(store)["written"].values, config.chunks * config.chunk_size)  # pad: repeats
+    written = np.resize(xr.open_zarr(store, chunks=None)["written"].values,  # numpy: no dask thread pool
+                        config.chunks * config.chunk_size)  # padded: repeats
     written[config.flights:] = 1
     return written.reshape(config.chunks, config.chunk_size).all(axis=1)
 
@@ -322,8 +379,9 @@ def controller_fingerprint(config: StudyConfig, params) -> str:
     return hashlib.sha256(text.encode()).hexdigest()[:16]
 
 
-def prepare(folder: Path, config: StudyConfig, force: bool = False) -> list[int]:
-    """Check or write DIR/study.json; return the chunks still to compute."""
+def prepare(folder: Path, config: StudyConfig, force: bool = False, log=print) -> list[int]:
+    """Check or write DIR/study.json; return the chunks still to compute (missing, or not matching
+    their checksum: each of those is one line to ``log``)."""
     folder = Path(folder)
     stored = folder / "study.json"
     params = load_params(config.preset, None, list(config.sets), config_text=config.config_toml)  # validates them now
@@ -344,74 +402,148 @@ def prepare(folder: Path, config: StudyConfig, force: bool = False) -> list[int]
             if not force:
                 raise InputError(f"--out: {str(folder)!r} holds a different study (its study.json: another "
                                  "configuration or controller); use another folder or --force to replace it")
-            shutil.rmtree(folder / "chunks", ignore_errors=True)
+            shutil.rmtree(folder / "chunks", ignore_errors=True)  # with their checksums
             shutil.rmtree(folder / TRAJECTORIES, ignore_errors=True)
             for name in ("results.nc", "summary.json", "success.png"):
                 (folder / name).unlink(missing_ok=True)
     record["parameters"] = params.model_dump(mode="json")
     write_json(record, stored)
-    return [c for c in range(config.chunks) if not _chunk_path(folder, c).is_file()]
+    return chunks_to_compute(folder, config.chunks, log)
+
+
+class Interrupted(KeyboardInterrupt):
+    """Ctrl-C stopped a study (or a sensitivity run): ``safe`` of its ``total`` chunks are on disk."""
+
+    def __init__(self, safe: int, total: int):
+        super().__init__(safe, total)
+        self.safe, self.total = safe, total
+
+
+@contextlib.contextmanager
+def _latched_sigint():
+    """Ctrl-C raises KeyboardInterrupt as usual, and is remembered (the event yielded): the work still
+    stops if a library swallows the exception (Python drops one raised inside a ``__del__``)."""
+    hit = threading.Event()
+
+    def handler(signum, frame):
+        hit.set()
+        raise KeyboardInterrupt
+
+    ours = threading.current_thread() is threading.main_thread() and \
+        signal.getsignal(signal.SIGINT) is signal.default_int_handler  # not where someone else handles it
+    if ours:
+        signal.signal(signal.SIGINT, handler)
+    try:
+        yield hit
+    finally:
+        if ours:
+            signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
+# Run in each local worker process: Ctrl-C at a terminal reaches the whole process group, and the
+# study's own process stops the workers; a worker that died of it would print a traceback and restart.
+_WORKERS_IGNORE_SIGINT = "import signal\nsignal.signal(signal.SIGINT, signal.SIG_IGN)\n"
 
 
 def _client(workers: int | None, scheduler: str | None):
+    """A Dask client (and the LocalCluster it runs on, or None).  Not the default scheduler of this
+    process: with one, xarray guards every file this process writes with a cluster-wide
+    ``distributed.Lock``, a round trip to the scheduler that a Ctrl-C can leave held (a hang)."""
     from distributed import Client, LocalCluster
 
     if scheduler:
         try:
-            return Client(scheduler, timeout="5s"), None
+            return Client(scheduler, timeout="5s", set_as_default=False), None
         except Exception as exc:  # refused, timed out, not a scheduler (garbage handshake): all the address's fault
             raise InputError(f"--scheduler: cannot reach a Dask scheduler at {scheduler!r} ({type(exc).__name__})") from None
-    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None)
-    return Client(cluster), cluster
+    cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                           preload=[_WORKERS_IGNORE_SIGINT],
+                           silence_logs=logging.ERROR)  # not the workers' warnings about a chunk cancelled by Ctrl-C
+    return Client(cluster, set_as_default=False), cluster
+
+
+def _close(client, cluster, futures, abandon: bool) -> None:
+    """Close the client and the local cluster; with ``abandon``, cancel the work first, without the
+    warnings that workers stopped mid-chunk bring (their nannies kill them after a few seconds)."""
+    logger = logging.getLogger("distributed")
+    level = logger.level
+    if abandon:
+        logger.setLevel(logging.CRITICAL)
+    try:
+        if abandon:
+            client.cancel(list(futures), force=True)
+        client.close()
+        if cluster is not None:
+            cluster.close()
+    finally:
+        logger.setLevel(level)
 
 
 def run_pieces(work, config_json: str, todo: list[int], client, cluster, on_done) -> None:
     """``on_done(i, work(config_json, i))`` for each piece i in ``todo``: here, in order, or on the Dask
-    ``client`` as they finish (retried if a worker dies).  Closes the client and cluster at the end."""
-    if client is None:
-        for i in todo:
-            on_done(i, work(config_json, i))
-        return
-    from distributed import as_completed
+    ``client`` as they finish (retried if a worker dies).  Closes the client and cluster at the end.
+    Ctrl-C: KeyboardInterrupt, within seconds (the cluster closed first)."""
+    with _latched_sigint() as interrupted:
+        if client is None:
+            for i in todo:
+                result = work(config_json, i)
+                with ctrl_c_held():  # a piece is written and counted whole
+                    on_done(i, result)
+                if interrupted.is_set():
+                    raise KeyboardInterrupt
+            return
+        from distributed import as_completed
 
-    try:
-        futures = {client.submit(work, config_json, i, retries=3, pure=False): i for i in todo}
-        for future in as_completed(futures):
-            on_done(futures[future], future.result())
-    finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        futures = {}
+        try:
+            futures = {client.submit(work, config_json, i, retries=3, pure=False): i for i in todo}
+            for future in as_completed(futures, loop=client.loop):
+                result = future.result()
+                with ctrl_c_held():
+                    on_done(futures[future], result)
+                if interrupted.is_set():
+                    raise KeyboardInterrupt
+        except BaseException:  # Ctrl-C, or a piece that failed: the rest is dropped
+            with contextlib.suppress(KeyboardInterrupt):  # a second Ctrl-C while closing: it is quick anyway
+                _close(client, cluster, futures, abandon=True)
+            raise
+        _close(client, cluster, futures, abandon=False)
 
 
 def run_study(folder, config: StudyConfig, workers: int | None = None, scheduler: str | None = None,
               force: bool = False, progress: bool = True, log=print, keep_trajectories: bool = False) -> dict:
-    """Compute the missing chunks, then write results.nc, summary.json and success.png (and with
-    ``keep_trajectories``, every flight's trajectory: DIR/trajectories.zarr)."""
+    """Compute the missing chunks (and those that do not match their checksum), then write results.nc,
+    summary.json and success.png (and with ``keep_trajectories``, every flight's trajectory:
+    DIR/trajectories.zarr).  Ctrl-C raises :class:`Interrupted`."""
     folder = Path(folder)
-    todo = prepare(folder, config, force)
+    todo = prepare(folder, config, force, log)
     if keep_trajectories:  # chunks done before without their trajectories are flown again, with them
         stored = _stored_trajectories(folder, config)
         todo = [c for c in range(config.chunks) if c in todo or not stored[c]]
-    done = config.chunks - len(todo)
-    if done:
-        log(f"resuming: {done} of {config.chunks} chunks already in {folder / 'chunks'}")
+    safe = config.chunks - len(todo)
+    if safe:
+        log(f"resuming: {safe} of {config.chunks} chunks already in {folder / 'chunks'}")
     config_json = config.model_dump_json()
     size = lambda c: min(config.chunk_size, config.flights - c * config.chunk_size)  # noqa: E731
-    client, cluster = _client(workers, scheduler) if todo and (workers or scheduler) else (None, None)
-    if cluster is not None and cache.folder() is not None:  # local workers share this machine's cache:
+    if todo and workers and cache.folder() is not None:  # local workers share this machine's cache:
         _setup(config.preset, config.config_toml, config.sets)  # trim here once, and they read it from there
+    client, cluster = _client(workers, scheduler) if todo and (workers or scheduler) else (None, None)
     bar = tqdm(total=config.flights, initial=config.flights - sum(size(c) for c in todo), unit="flight",
                disable=not progress, desc="flights")
+
     def done(c, result):
+        nonlocal safe
         if keep_trajectories:
             _write_trajectories(folder, config, result)
         _write_chunk(folder, c, result)
+        safe += 1
         bar.update(size(c))
 
     try:
         work = partial(run_chunk, keep_trajectories=True) if keep_trajectories else run_chunk
         run_pieces(work, config_json, todo, client, cluster, done)
+    except KeyboardInterrupt:
+        raise Interrupted(safe, config.chunks) from None
     finally:  # also on Ctrl-C: the bar's line ends before anything else is printed
         bar.close()
     return finish(folder, config)
@@ -522,5 +654,5 @@ def parse_span(text: str, option: str) -> tuple[float, float]:
     return lo, hi
 
 
-__all__ = ["StudyConfig", "make_config", "flight_table", "run_chunk", "run_study", "finish", "prepare",
+__all__ = ["StudyConfig", "Interrupted", "make_config", "flight_table", "run_chunk", "run_study", "finish", "prepare",
            "parse_levels", "parse_span"]

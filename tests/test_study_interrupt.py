@@ -1,0 +1,105 @@
+"""Studies stopped by Ctrl-C, resumed, or with a damaged chunk end with the results of one uninterrupted run."""
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from wingbeat.cli import main
+
+# 48 chunks of 2 short flights (compiled as test_study's are): cheap, yet a Ctrl-C sent when the
+# first chunk appears finds most of them still to do
+ARGS = ["study", "noise", "--scenario", "hover-takeoff", "--noise-pos", "0,1,2", "--noise-ang", "0.5",
+        "--runs", "32", "--seed", "4", "--duration", "1.0", "--chunk-size", "2"]
+CHUNKS = 48
+
+
+@pytest.fixture(scope="module")
+def whole(tmp_path_factory):
+    """The study run once, uninterrupted, in this process."""
+    folder = tmp_path_factory.mktemp("whole")
+    assert main(ARGS + ["--out", str(folder)]) == 0
+    return folder
+
+
+def _cli(*args):
+    return [sys.executable, "-m", "wingbeat", *args]
+
+
+def _lines(err):
+    """stderr without the progress bar's lines (and the empty one before its first carriage return)."""
+    return [line for line in err.splitlines() if line and not line.startswith("flights:")]
+
+
+def _chunks(folder):
+    return sorted(p.name for p in (folder / "chunks").glob("chunk-*.nc"))
+
+
+def test_ctrl_c_stops_a_dask_study_at_once_and_the_resumed_study_exits_with_the_same_results(tmp_path, whole):
+    out = tmp_path / "study"
+    command = ARGS + ["--out", str(out), "--workers", "2"]
+    proc = subprocess.Popen(_cli(*command), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            start_new_session=True)  # its own process group, as a terminal's foreground job
+    deadline = time.time() + 240
+    while not _chunks(out) and proc.poll() is None and time.time() < deadline:
+        time.sleep(0.02)
+    os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C: the whole group, the Dask workers too
+    _, err = proc.communicate(timeout=60)  # stops within seconds (the workers are killed mid-chunk)
+    assert proc.returncode == 130, err
+    lines = _lines(err)
+    assert len(lines) == 1 and "Traceback" not in err, err
+    safe = len(_chunks(out))
+    assert lines[0].startswith(f"wingbeat: interrupted: {safe} of {CHUNKS} chunks are safe")
+    assert lines[0].endswith("resume with: wingbeat " + " ".join(command))
+    assert 1 <= safe < CHUNKS and not (out / "results.nc").exists()
+    assert not list(out.rglob(".*.tmp*"))  # nothing half-written left behind
+    # resumed in-process: it exits by itself, having computed only what was missing
+    resumed = subprocess.run(_cli(*ARGS, "--out", str(out)), capture_output=True, text=True, timeout=240)
+    assert resumed.returncode == 0, resumed.stderr
+    assert f"resuming: {safe} of {CHUNKS} chunks already in" in resumed.stderr
+    assert (out / "results.nc").read_bytes() == (whole / "results.nc").read_bytes()  # bitwise
+
+
+def test_a_damaged_chunk_is_reported_in_one_line_and_computed_again(tmp_path, whole, capsys):
+    out = tmp_path / "study"
+    shutil.copytree(whole, out)
+    (out / "results.nc").unlink()
+    damaged, missing, unchecked = (out / "chunks" / f"chunk-{c:05d}.nc" for c in (3, 7, 11))
+    data = bytearray(damaged.read_bytes())
+    for i in range(len(data) // 2, len(data) // 2 + 64):  # bytes overwritten inside the file
+        data[i] ^= 0xFF
+    damaged.write_bytes(bytes(data))
+    missing.unlink()
+    unchecked.with_name(unchecked.name + ".sha256").unlink()
+    untouched = (out / "chunks" / "chunk-00000.nc").stat().st_mtime_ns
+    capsys.readouterr()
+    assert main(ARGS + ["--out", str(out)]) == 0
+    err = _lines(capsys.readouterr().err)
+    assert err[:2] == [f"wingbeat: {damaged} does not match its checksum ({damaged.name}.sha256): computing it again",
+                       f"wingbeat: {unchecked} no checksum ({unchecked.name}.sha256): computing it again"]
+    assert err[2] == f"resuming: {CHUNKS - 3} of {CHUNKS} chunks already in {out / 'chunks'}" and len(err) == 3
+    assert (out / "chunks" / "chunk-00000.nc").stat().st_mtime_ns == untouched  # the sound ones are kept
+    for path in (damaged, missing, unchecked):
+        assert path.read_bytes() == (whole / "chunks" / path.name).read_bytes()
+    assert (out / "results.nc").read_bytes() == (whole / "results.nc").read_bytes()  # bitwise
+
+
+def test_sensitivity_chunks_are_checked_the_same_way(tmp_path):
+    import xarray as xr
+
+    from wingbeat.sensitivity import make_config, prepare
+    from wingbeat.study import _chunk_path, write_chunk
+
+    config = make_config(seeds=1)
+    for i in range(len(config.variants)):
+        write_chunk(xr.Dataset({"final_error_m": ("variant", [0.01 * i])}, coords={"variant": [i]}),
+                    _chunk_path(tmp_path, i))
+    path = _chunk_path(tmp_path, 2)
+    path.write_bytes(path.read_bytes()[:-16])  # cut short
+    messages = []
+    assert prepare(tmp_path, config, log=messages.append) == [2]
+    assert messages == [f"wingbeat: {path} does not match its checksum ({path.name}.sha256): computing it again"]
