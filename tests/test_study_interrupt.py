@@ -48,7 +48,11 @@ def test_ctrl_c_stops_a_dask_study_at_once_and_the_resumed_study_exits_with_the_
     while not _chunks(out) and proc.poll() is None and time.time() < deadline:
         time.sleep(0.02)
     os.killpg(proc.pid, signal.SIGINT)  # Ctrl-C: the whole group, the Dask workers too
-    _, err = proc.communicate(timeout=60)  # stops within seconds (the workers are killed mid-chunk)
+    try:
+        _, err = proc.communicate(timeout=60)  # within seconds (the workers are killed mid-chunk)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        pytest.fail(f"still running a minute after Ctrl-C: {proc.communicate()[1]}")
     assert proc.returncode == 130, err
     lines = _lines(err)
     assert len(lines) == 1 and "Traceback" not in err, err
@@ -62,6 +66,26 @@ def test_ctrl_c_stops_a_dask_study_at_once_and_the_resumed_study_exits_with_the_
     assert resumed.returncode == 0, resumed.stderr
     assert f"resuming: {safe} of {CHUNKS} chunks already in" in resumed.stderr
     assert (out / "results.nc").read_bytes() == (whole / "results.nc").read_bytes()  # bitwise
+
+
+def test_a_resumed_study_that_keeps_trajectories_exits_by_itself(tmp_path):
+    import xarray as xr
+
+    args = ["study", "noise", "--scenario", "hover-takeoff", "--noise-pos", "0", "--noise-ang", "0.5", "--runs", "4",
+            "--seed", "4", "--duration", "1.0", "--chunk-size", "2", "--keep-trajectories", "--out", str(tmp_path)]
+    assert main(args) == 0
+    (tmp_path / "chunks" / "chunk-00001.nc").unlink()
+    resumed = subprocess.run(_cli(*args), capture_output=True, text=True, timeout=120)  # it used to hang at exit
+    assert resumed.returncode == 0 and "resuming: 1 of 2 chunks" in resumed.stderr, resumed.stderr
+    assert xr.open_zarr(tmp_path / "trajectories.zarr").written.values.tolist() == [1, 1, 1, 1]
+
+
+def test_the_command_line_exits_after_dask_has_used_its_thread_pool():
+    """Idle pool threads end only in the interpreter's own shutdown: the quick exit must let them."""
+    code = ("import sys, dask.array as da; print(int(da.ones(4, chunks=2).sum().compute()));"
+            "sys.argv = ['wingbeat', 'params', '--list']; from wingbeat.__main__ import run; run()")
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.split()[:2] == ["4", "mahjoubi2012"], proc.stderr
 
 
 def test_a_damaged_chunk_is_reported_in_one_line_and_computed_again(tmp_path, whole, capsys):

@@ -362,7 +362,6 @@ def _stored_trajectories(folder: Path, config: StudyConfig) -> np.ndarray:
 def controller_fingerprint(config: StudyConfig, params) -> str:
     """A hash of the controller a study flies: its fields (gains) and, for ``module:factory``, the
     module's source, so that a changed controller is a different study, not a finished one."""
-    import hashlib
     import inspect
     import sys
 
@@ -415,7 +414,7 @@ class Interrupted(KeyboardInterrupt):
     """Ctrl-C stopped a study (or a sensitivity run): ``safe`` of its ``total`` chunks are on disk."""
 
     def __init__(self, safe: int, total: int):
-        super().__init__(safe, total)
+        super().__init__(f"interrupted: {safe} of {total} chunks are safe")
         self.safe, self.total = safe, total
 
 
