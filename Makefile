@@ -19,7 +19,7 @@ reproduce: $(STAMP)
 	$(BIN)/wingbeat reproduce --out results
 
 test: $(STAMP)
-	$(BIN)/python -m pytest -n 2 -q
+	$(BIN)/python -m pytest -n 2 --dist loadgroup -q
 
 bench: $(STAMP)
 	$(BIN)/python bench/run.py

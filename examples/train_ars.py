@@ -34,6 +34,7 @@ def episode(env: FlightEnv, weights, key):
 
 
 def train(seed: int = 0):
+    """The environment, the compiled batch of episodes, the trained weights and the mean returns."""
     env = FlightEnv(wingbeat.load_params(), "hover", duration_s=3.0)
     batch = jax.jit(jax.vmap(lambda w, k: episode(env, w, k)))
     key = jax.random.PRNGKey(seed)
@@ -50,19 +51,22 @@ def train(seed: int = 0):
         spread = jnp.concatenate([plus[best], minus[best]]).std() + 1e-8
         weights = weights + STEP / (BEST * spread) * jnp.tensordot(plus[best] - minus[best], deltas[best], axes=1)
         history.append(float(jnp.concatenate([plus, minus]).mean()))
-    return env, weights, history
+    return env, batch, weights, history
 
 
 if __name__ == "__main__":
     start = time.perf_counter()
-    env, weights, history = train()
+    env, batch, weights, history = train()
     seconds = time.perf_counter() - start
-    test_keys = jax.random.split(jax.random.PRNGKey(123), 8)  # starts not seen in training
-    evaluate = jax.jit(jax.vmap(lambda w, k: episode(env, w, k)))
-    trained, crashed = evaluate(jnp.broadcast_to(weights, (8, *weights.shape)), test_keys)
-    zero, _ = evaluate(jnp.zeros((8, *weights.shape)), test_keys)
+    # 16 starts not seen in training, the trained and the zero policy side by side: one batch of
+    # 2 x DIRECTIONS episodes, as in training, so the compiled batch is reused, not compiled again
+    test_keys = jnp.tile(jax.random.split(jax.random.PRNGKey(123), DIRECTIONS), (2, 1))
+    policies = jnp.concatenate([jnp.broadcast_to(weights, (DIRECTIONS, *weights.shape)),
+                                jnp.zeros((DIRECTIONS, *weights.shape))])
+    returns, crashes = batch(policies, test_keys)
+    trained, zero, crashed = returns[:DIRECTIONS], returns[DIRECTIONS:], crashes[:DIRECTIONS]
     print(f"trained {ITERATIONS} iterations x {2 * DIRECTIONS} episodes of 3 s in {seconds:.1f} s")
-    print(f"mean return over 8 new starts: trained {float(trained.mean()):.1f}, zero action {float(zero.mean()):.1f} "
-          f"(at most {env.max_ticks}); crashed: {int(crashed.sum())} of 8")
+    print(f"mean return over {DIRECTIONS} new starts: trained {float(trained.mean()):.1f}, zero action "
+          f"{float(zero.mean()):.1f} (at most {env.max_ticks}); crashed: {int(crashed.sum())} of {DIRECTIONS}")
     print(f"hovered 3 s without crashing and beat the zero action: "
           f"{bool(crashed.sum() == 0 and trained.mean() > zero.mean())}")

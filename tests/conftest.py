@@ -23,3 +23,18 @@ from wingbeat.params import load_params  # noqa: E402
 def params():
     """The default preset, mahjoubi2012."""
     return load_params()
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests that share a module-scoped fixture (a trimmed vehicle, a batch of flights, a designed
+    controller) run on one xdist worker, so it is computed once per run, not once per worker
+    (``make test`` runs ``--dist loadgroup``, which hands out those groups first, the largest first,
+    then the other tests one at a time).  Of those, the examples go first: they are the longest, and
+    what they compile (a 6 s flight, for one) is then in the shared cache for the tests after them."""
+    for item in items:
+        defs = getattr(item, "_fixtureinfo", None)
+        shared = defs is not None and any(
+            d.scope == "module" for fixturedefs in defs.name2fixturedefs.values() for d in fixturedefs)
+        if shared:
+            item.add_marker(pytest.mark.xdist_group(item.module.__name__))
+    items.sort(key=lambda item: item.module.__name__ != "test_examples")  # stable: otherwise in file order

@@ -6,6 +6,7 @@ import jax.numpy as jnp
 import numpy as np
 import pytest
 import xarray as xr
+from scipy.stats import binomtest
 
 from wingbeat import flight as F
 from wingbeat import plant as P
@@ -64,12 +65,24 @@ def test_pitch_tracking_follows_the_references_in_place(pitch_tracking):
     assert summary["max_position_error_m"] < 0.014 * SIZE_MARGIN  # measured 1.4 cm
 
 
+# Section 7.4's claim as a statistical one: the share of seeded 2 mm / 1 deg target seeks that arrive is
+# above SECTION_7_4_FLOOR with 95 % confidence (the Wilson interval's lower end).  At the measured rate
+# (0.8: 32 of the first 40 seeds), NOISE_SEEDS = 65 is the fewest flights for which that lower end clears
+# 0.6 with at least 95 % probability (binomial; 40 seeds would give 73 %).  They ride in the section7
+# batch: one compiled program for all, and 69 flights of 6 s run in well under a second.
+SECTION_7_4_FLOOR = 0.6
+NOISE_SEEDS = 65
+
+
 @pytest.fixture(scope="module")
 def section7(setup):
-    """The 6 s target-seek (clean, mirrored, noisy) and perturbation flights, in one vmapped batch."""
+    """The 6 s target-seek (clean, mirrored, noisy) and perturbation flights, then NOISE_SEEDS noisy
+    target seeks (seeds 0, 1, ...), in one vmapped batch."""
     scs = [S.make_scenario(name="target-seek"), S.make_scenario(name="target-seek", target_m=(1.0, -1.0, 1.0)),
            S.make_scenario(name="target-seek", noise_pos_mm=2.0, noise_ang_deg=1.0, seed=0),
            S.make_scenario(name="perturbation")]
+    scs += [S.make_scenario(name="target-seek", noise_pos_mm=2.0, noise_ang_deg=1.0, seed=seed)
+            for seed in range(NOISE_SEEDS)]
     batch = S.fly_batch(setup, scs, split=False)
     recs = [batch.at(i) for i in range(len(scs))]
     return [(rec, S.summarize(setup, sc, rec, 0.0)) for sc, rec in zip(scs, recs)]
@@ -115,17 +128,12 @@ def test_mirrored_target_mirrors_the_flight(section7):
     np.testing.assert_allclose(right.psi_0, left.psi_0[:, ::-1], rtol=0, atol=1e-9)  # the wings swap roles
 
 
-# measured 32 of 40 (80 %, 95 % Wilson interval 65-90 %); the floor sits just below that interval
-SECTION_7_4_FLOOR = 0.6
-
-
-def test_section_7_4_noise_success_rate_over_40_seeds(setup):
-    """Section 7.4, 2 mm / 1 deg of noise: the share of 40 seeded 6 s target seeks that arrive, not one seed."""
-    scs = [S.make_scenario(name="target-seek", noise_pos_mm=2.0, noise_ang_deg=1.0, seed=seed) for seed in range(40)]
-    batch = S.fly_batch(setup, scs, split=False)
-    summaries = [S.summarize(setup, sc, batch.at(i), 0.0) for i, sc in enumerate(scs)]
-    arrived = [s["arrival_time_s"] is not None and not s["crashed"] for s in summaries]
-    assert np.mean(arrived) >= SECTION_7_4_FLOOR
+def test_section_7_4_noise_success_rate_is_above_the_floor_with_95_percent_confidence(section7):
+    """Section 7.4, 2 mm / 1 deg of noise: the share of NOISE_SEEDS seeded 6 s target seeks that arrive, not one seed."""
+    arrived = [s["arrival_time_s"] is not None and not s["crashed"] for _, s in section7[4:]]
+    assert len(arrived) == NOISE_SEEDS
+    lower = binomtest(sum(arrived), len(arrived)).proportion_ci(confidence_level=0.95, method="wilson").low
+    assert lower >= SECTION_7_4_FLOOR, (sum(arrived), lower)
 
 
 def test_roll_attenuation_of_eq_38_reduces_roll_in_closed_loop(setup, section7):
