@@ -16,12 +16,12 @@ from wingbeat.cli import main
 def test_bare_params_equal_the_default_preset():
     assert wingbeat.Params() == wingbeat.load_params() == wingbeat.load_params("mahjoubi2012")
     printed = wingbeat.load_params("mahjoubi2012-printed")
-    assert printed.wing.J_psi == 1.5e-4 and printed.wing.b_psi == 1e-8  # Table 1 as printed
+    assert printed.wing.J_psi == 1.5e-4 and printed.wing.b_psi == 1e-8  # Table 1 as printed (read from text: exact)
 
 
 def test_overrides_by_dotted_name_are_validated():
     p = wingbeat.load_params(overrides={"wing.J_psi": 2e-9, "controller.rate_hz": 200})
-    assert p.wing.J_psi == 2e-9 and p.controller.rate_hz == 200.0
+    assert p.wing.J_psi == 2e-9 and p.controller.rate_hz == 200.0  # read from text: exact
     for bad, field in (({"wing.J_psi": -1.0}, "wing.J_psi"), ({"wing.nope": 1.0}, "wing.nope"),
                        ({"J_psi": 1.0}, "J_psi"), ({"body.m_body": "heavy"}, "body.m_body")):
         with pytest.raises(wingbeat.InputError, match=field.replace(".", r"\.")) as err:
@@ -62,9 +62,10 @@ def test_the_plant_enforces_the_actuator_limits():
     far, plant = _constant_flights(1.0)  # 1 N m/rad: far above k_max
     at_limit, _ = _constant_flights(plant.limits.k_max)
     lim = plant.limits
-    # psi_0 +-0.5 rad and beta + 1 rad are beyond their limits too: clipped alike in both flights
+    # psi_0 +-0.5 rad and beta + 1 rad are beyond their limits too: clipped alike in both flights.  Equal to
+    # the bit on any CPU: clipping is exact, and the rest is one program on the same numbers (tests/tolerances.py)
     np.testing.assert_array_equal(np.asarray(far.position), np.asarray(at_limit.position))
-    assert float(far.command_k_rot.max()) == lim.k_max
+    assert float(far.command_k_rot.max()) == lim.k_max  # clipped: exact
     assert float(jnp.abs(far.command_psi_0).max()) == pytest.approx(lim.psi0_max)
     assert float(far.command_beta.max()) == pytest.approx(lim.beta_max)
     assert float(far.k_rot[-1].max()) <= lim.k_max  # after the lag too
@@ -155,6 +156,7 @@ def test_a_user_controller_flies_from_the_command_line_and_python(user_module, c
     assert summary["controller"] == "mahjoubi2012" and (out / "figure.png").is_file()
     via_python = wingbeat.fly(wingbeat.load_params(), "target-seek", controller="my_controllers:factory",
                               duration_s=1.2)
+    # the same flight program on the same machine, and JSON keeps every float: equal to the bit
     assert via_python.summary["final_position_m"] == summary["final_position_m"]
 
 

@@ -9,6 +9,8 @@ from wingbeat import authority as au
 from wingbeat.api import flight_setup
 from wingbeat.vehicle import LEFT, RIGHT
 
+from tolerances import FORMULA
+
 
 @pytest.fixture(scope="module")
 def setup(params):
@@ -34,8 +36,10 @@ def test_symmetric_trim_structure(result):
     """Both wings alike: the lateral wrench (F_y, M_x, M_z) is odd in the left/right difference, so
     zero at trim and moved only by differential inputs; beta acts on F_x and M_y only."""
     j = result.jacobian
+    # round-off residues (measured exactly 0 and 2.5e-18 of the largest entry): 1e-12 N is 2.5e-11 of the
+    # weight, 4500 ulps of the largest entry for the Jacobian
     assert np.allclose(result.wrench[[1, 3, 5]], 0.0, atol=1e-12)
-    assert np.allclose(j[[1, 3, 5]][:, :2].sum(axis=1), 0.0, atol=1e-12 * np.abs(j).max())
+    assert np.allclose(j[[1, 3, 5]][:, :2].sum(axis=1), 0.0, atol=FORMULA * np.abs(j).max())
     assert np.allclose(j[[0, 2, 4]][:, 0], j[[0, 2, 4]][:, 1])
     assert np.allclose(j[[1, 2, 3, 5], 4], 0.0, atol=1e-9 * np.abs(j[:, 4]).max())
     # differential stiffness is the roll channel, differential set point the yaw channel
@@ -56,13 +60,16 @@ def test_beta_harmonics_exact_and_right_wing_mirrors(setup):
     k, psi0 = 5e-3, np.radians(7.0)
     left = np.asarray(au.wing_harmonics(vm, LEFT, k, psi0, steps))
     right = np.asarray(au.wing_harmonics(vm, RIGHT, k, psi0, steps))
-    assert np.allclose(right, left * au.MIRROR[:, None], rtol=1e-12, atol=1e-15)
+    # the same operations on mirrored numbers (measured equal to the bit); atol for the harmonics that are 0
+    # (the largest is 1.6e-2)
+    assert np.allclose(right, left * au.MIRROR[:, None], rtol=FORMULA, atol=1e-15)
     from wingbeat.wing import cycle_average, cycle_history
 
     state = cycle_average(vm.wing, k, psi0, steps=steps).state
     _, phi, psi, _, f = cycle_history(vm.wing, k, psi0, state, steps=steps)
     for beta in (0.123, -0.26):
         direct = np.asarray(au._mean_wrench(vm, LEFT, phi + beta, psi, f.lift, f.thrust))
+        # two programs, one formula: measured 8e-18 apart on wrenches of 1.6e-2 (5e-16 of them)
         assert np.allclose(left @ au.harmonic_basis(beta), direct, rtol=1e-10, atol=1e-14)
 
 

@@ -13,6 +13,8 @@ from wingbeat.authority import trim_inputs
 from wingbeat.flight import hover_command
 from wingbeat.scenario_config import make_scenario
 
+from tolerances import FLIGHT_M
+
 
 def test_map_interpolation_error_is_small(params):
     """Bilinear in (1/k_rot, psi_0) on 33 x 25 nodes: at the cell centres, where it is worst, every
@@ -27,6 +29,7 @@ def test_map_matches_exact_wrench_and_hovers_at_the_trim(params):
     m = av.wrench_map(params)
     u = trim_inputs(s.trim)
     hover = np.asarray(av.mean_wrench(m, u[:2], u[2:4], u[4]))
+    # measured exactly the weight (3.9e-2 N): 1e-12 N is 2.5e-11 of it, 1e5 ulps
     assert np.allclose(hover, [0, 0, params.weight, 0, 0, 0], atol=1e-12)
     # off the nodes and off the trim, both wings differently: the map against the exact harmonics
     v = np.array([3.3e-3, 6.1e-3, np.radians(-7.3), np.radians(4.1), np.radians(-3.0)])
@@ -56,7 +59,7 @@ def test_averaged_vehicle_hovers_trimmed_and_rolls_with_differential_stiffness(p
     trim = hover_command(s)
     sc = make_scenario(name="target-seek", target_m=(0.0, 0.0, 0.0), duration_s=0.5)
     rec = av.fly_averaged(params, sc, Hold(trim))
-    assert np.abs(rec.position).max() < 1e-9 and np.abs(rec.angles).max() < 1e-9
+    assert np.abs(rec.position).max() < 1e-9 and np.abs(rec.angles).max() < 1e-9  # measured exactly 0
     stiff_left = trim._replace(k_rot=np.array([trim.k_rot[0] * 1.2, trim.k_rot[1]]))
     rec = av.fly_averaged(params, sc, Hold(stiff_left))
     assert rec.angles[-1, 0] < -np.radians(0.5)  # roll > 0 lifts the left side
@@ -70,7 +73,7 @@ def test_batched_averaged_flights_match_single_ones(params):
                  for i in range(3)]
     batch = av.fly_averaged(params, scenarios, paper_controller(s))
     one = av.fly_averaged(params, scenarios[2], paper_controller(s))
-    assert np.allclose(batch.position[2], one.position, atol=1e-12)
+    assert np.allclose(batch.position[2], one.position, rtol=0, atol=FLIGHT_M)  # two programs: measured 1.1e-16 m
     assert not np.allclose(batch.position[0], batch.position[1])  # the seeds differ
 
 
@@ -101,7 +104,7 @@ def test_carried_wrench_is_rk4_with_every_stage_looked_up(params):
         return [np.asarray(d) for d in derivative(y, [t + (x - t) * np.exp(-r * sigma) for x, t, r in zip(act, targets, rates)])]
 
     for k in range(len(rec.crash) - 1):
-        assert np.abs(rec.position[k] - body[0]).max() < 1e-12
+        assert np.abs(rec.position[k] - body[0]).max() < FLIGHT_M  # two programs: measured 1e-18 m
         k1 = f(body, 0.0)
         k2 = f([y + 0.5 * h * d for y, d in zip(body, k1)], 0.5 * h)
         k3 = f([y + 0.5 * h * d for y, d in zip(body, k2)], 0.5 * h)
@@ -109,4 +112,4 @@ def test_carried_wrench_is_rk4_with_every_stage_looked_up(params):
         body = [y + h / 6 * (a + 2 * b_ + 2 * c + d) for y, a, b_, c, d in zip(body, k1, k2, k3, k4)]
         body[2] = body[2] / np.linalg.norm(body[2])
         act = [t + (x - t) * np.exp(-r * h) for x, t, r in zip(act, targets, rates)]
-    assert np.abs(rec.position[-1] - body[0]).max() < 1e-12 and np.abs(rec.position[-1]).max() > 1e-5  # it moved
+    assert np.abs(rec.position[-1] - body[0]).max() < FLIGHT_M and np.abs(rec.position[-1]).max() > 1e-5  # it moved

@@ -49,9 +49,9 @@ def test_second_process_reuses_the_trim_and_compiles_as_few(tmp_path):
     second = _run(tmp_path / "cache", tmp_path / "b")
     assert second["solves"] == 0  # read from the cache
     assert first["heavy"] == ["scipy.integrate"] and second["heavy"] == []  # the planform's integrals are cached too
-    assert second["trim"] == first["trim"]  # every float, exactly
+    assert second["trim"] == first["trim"]  # every float, exactly: the second process reads the first's
     a, b = (xr.load_dataset(tmp_path / d / "trajectory.nc") for d in "ab")
-    xr.testing.assert_identical(a.drop_attrs(), b.drop_attrs())
+    xr.testing.assert_identical(a.drop_attrs(), b.drop_attrs())  # one flight program, one machine: to the bit
     # forces: its periodic solve; fly: the trim solve and the flight (the controller's initial state
     # is compiled into the flight)
     assert first["compiles"] == {"forces": 1, "fly": 2}
@@ -72,7 +72,7 @@ def test_an_exported_flight_flies_bitwise_like_the_traced_one(params, monkeypatc
     ctrl = scenarios.paper_controller(s)
     traced = scenarios._compiled[(False, False)](scenarios.flight_plant(s, sc, paired_wings=True), ctrl, *scenarios._start(s),
                                                 scenarios.flight_inputs(s, sc), scenarios.impulse(sc)).numpy()
-    for a, b in zip(rec, traced):
+    for a, b in zip(rec, traced):  # one program (the exported StableHLO is what jit compiles), one machine
         if isinstance(a, np.ndarray):
             assert np.array_equal(a, b)
     assert len(list((tmp_path / "exported").glob("*.pickle"))) == 1
@@ -101,7 +101,7 @@ def test_exported_batches_fly_bitwise_like_traced_ones(params, monkeypatch, tmp_
         None).numpy()
     last = scenarios.fly_batch(s, [flights[2], flights[0]], split=False)
     whole = scenarios.fly_batches(s, flights, 2)
-    for a, b, c, d in zip(rec, traced, last, whole):
+    for a, b, c, d in zip(rec, traced, last, whole):  # one batch program, each flight in the same lane: to the bit
         if isinstance(a, np.ndarray):
             assert np.array_equal(a, b) and np.array_equal(d, np.concatenate([a, c[:1]]))
     assert not np.array_equal(whole.position[0], whole.position[1])  # the seeds differ: the flights do
@@ -126,6 +126,6 @@ def test_the_same_forces_again_is_answered_from_the_cache_without_jax(tmp_path):
         return json.loads(answer), json.loads(jax_imported)
 
     first, second = forces(), forces()
-    assert first[1] and not second[1] and first[0] == second[0]  # every float, exactly
+    assert first[1] and not second[1] and first[0] == second[0]  # every float, exactly: read back from the cache
     other, solved = forces("--set", "wing.b_psi=6e-6")  # other parameters: solved, not the stored answer
     assert solved and other["mean_lift_N"] != first[0]["mean_lift_N"]

@@ -50,7 +50,7 @@ def test_roll_attenuation_hits_the_lower_wing(model):
     assert float(gamma) == pytest.approx(1 - 100 * deg(0.3))
     np.testing.assert_allclose(att, [1.0, float(gamma)])
     gamma, att = roll_attenuation(model, -deg(2.0))
-    assert float(gamma) == 0.0
+    assert float(gamma) == 0.0  # clipped: exact
     np.testing.assert_allclose(att, [0.0, 1.0])
 
 
@@ -78,6 +78,7 @@ def test_steering_uses_opposite_set_points_towards_the_target(model):
 def test_target_ahead_uses_same_sign_forward_thrust(model):
     _, cmd, diag = _step(model, [1.0, 0.01, 0.0])
     assert not bool(diag.steering)
+    # both wings: the same operations on the same numbers (no roll, no attenuation): equal to the bit
     assert float(cmd.psi_0[0]) == float(cmd.psi_0[1]) and float(cmd.psi_0[0]) == pytest.approx(-deg(15))
     _, cmd, diag = _step(model, [-1.0, 0.01, 0.0])  # dead astern (within 2 deg): backs onto it
     assert not bool(diag.steering) and float(cmd.psi_0[0]) == pytest.approx(deg(15))

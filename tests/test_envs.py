@@ -10,6 +10,8 @@ from gymnasium.utils.env_checker import check_env
 import wingbeat  # noqa: F401  (registers the environments)
 from wingbeat.envs import FlightEnv
 
+from tolerances import FLIGHT_M, FORMULA, STEPS_REL
+
 
 @pytest.mark.parametrize("env_id", ["wingbeat/Hover-v0", "wingbeat/TargetSeek-v0"])
 def test_environments_pass_the_gymnasium_checker_and_replay_a_seed(env_id):
@@ -22,7 +24,7 @@ def test_environments_pass_the_gymnasium_checker_and_replay_a_seed(env_id):
         for a in np.random.default_rng(0).uniform(-1, 1, (20, 5)):
             steps.append(env.step(a)[0])
         episodes.append(np.array(steps))
-    np.testing.assert_array_equal(episodes[0], episodes[1])
+    np.testing.assert_array_equal(episodes[0], episodes[1])  # one program, the same seed: to the bit
     other, _ = env.reset(seed=12)
     assert not np.array_equal(other, episodes[0][0])  # another seed, another start (or target)
 
@@ -49,10 +51,10 @@ def test_episode_truncates_at_its_duration_and_terminates_when_it_leaves_the_box
 def test_actions_map_to_the_limits_around_the_trim(params):
     env = FlightEnv(params, "hover")
     lim = env.plant.limits
-    assert env.command(jnp.zeros(5)).k_rot.tolist() == env.trim.k_rot.tolist()
+    assert env.command(jnp.zeros(5)).k_rot.tolist() == env.trim.k_rot.tolist()  # trim + 0: exact
     high, low = env.command(jnp.ones(5)), env.command(-jnp.ones(5))
-    assert high.k_rot.tolist() == pytest.approx([lim.k_max] * 2, rel=1e-12)
-    assert low.k_rot.tolist() == pytest.approx([lim.k_min] * 2, rel=1e-12)
+    assert high.k_rot.tolist() == pytest.approx([lim.k_max] * 2, rel=FORMULA)
+    assert low.k_rot.tolist() == pytest.approx([lim.k_min] * 2, rel=FORMULA)
     assert float(high.beta) == pytest.approx(lim.beta_max) and float(low.beta) == pytest.approx(-lim.beta_max)
 
 
@@ -68,7 +70,8 @@ def test_vector_env_steps_many_at_once_and_resets_the_finished_ones(params):
         state, obs, reward, terminated, truncated = step(state, jnp.zeros((4, 5)))
         single, single_obs, *_ = single_step(single, jnp.zeros(5))
     assert bool(truncated.all())
-    np.testing.assert_allclose(obs[2], single_obs, rtol=1e-10, atol=1e-12)  # batched = one at a time
+    # batched = one at a time: two programs, 5 ticks (measured equal to the bit, with AVX2 and SSE4.2)
+    np.testing.assert_allclose(obs[2], single_obs, rtol=STEPS_REL, atol=FLIGHT_M)
     state, obs, reward, terminated, truncated = step(state, jnp.zeros((4, 5)))
     assert state.tick.tolist() == [0] * 4 and not bool(truncated.any())  # reset on the step after the end
     # 4 environments, as above: a program of the same shapes

@@ -15,6 +15,8 @@ from wingbeat.cli import main
 from wingbeat.params import load_params, with_overrides
 from wingbeat.vehicle import Command, VehicleState
 
+from tolerances import FLIGHT_M
+
 # Acceptance limits are what the model reaches now plus a stated margin: times + 0.25 s (about 6 % of the
 # paper's 4 s), small distances and angles x 1.5.  The measured values are in the comments; the exact
 # numbers are pinned separately (test_pin_*), so a change that moves them is seen even within the margin.
@@ -191,10 +193,10 @@ def test_step_halving_changes_a_flight_by_a_tenth_of_a_millimetre(setup):
 def test_noise_is_a_pure_function_of_the_seed(setup):
     runs = [_fly(setup, name="target-seek", duration_s=1.5, noise_pos_mm=2, noise_ang_deg=1, seed=s)[1]
             for s in (7, 7, 8)]
-    np.testing.assert_array_equal(runs[0].position, runs[1].position)
+    np.testing.assert_array_equal(runs[0].position, runs[1].position)  # one program, the same inputs: to the bit
     assert np.abs(runs[0].position - runs[2].position).max() > 1e-4
     clean = _fly(setup, name="target-seek", duration_s=1.5)[1]
-    np.testing.assert_array_equal(clean.measured_position, clean.position)  # noise only in what is measured
+    np.testing.assert_array_equal(clean.measured_position, clean.position)  # noise only in what is measured (x + 0 = x)
 
 
 def test_the_shipped_trim_is_what_the_code_solves(params, monkeypatch, tmp_path):
@@ -252,7 +254,7 @@ def test_a_flight_is_the_start_of_a_longer_one(setup):
     assert short.position.shape[0] == 11 and long.position.shape[0] == 17
     for a, b in zip(short, long):
         if a is not None and not isinstance(a, dict):
-            np.testing.assert_array_equal(a, b[:11])
+            np.testing.assert_array_equal(a, b[:11])  # the same chunk program, run 2 or 3 times: to the bit
 
 
 def test_batched_flights_equal_single_flights(setup):
@@ -260,7 +262,8 @@ def test_batched_flights_equal_single_flights(setup):
     batch = S.fly_batch(setup, scs)
     for i, sc in enumerate(scs):
         single, _ = S.fly(setup, sc)
-        np.testing.assert_allclose(batch.position[i], single.position, rtol=0, atol=1e-12)
+        # two programs (vmapped, paired wings): measured 3e-17 m apart
+        np.testing.assert_allclose(batch.position[i], single.position, rtol=0, atol=FLIGHT_M)
 
 
 def test_impulse_changes_momentum_by_force_times_duration():

@@ -8,6 +8,8 @@ from hypothesis import strategies as st
 from wingbeat.joint import activations, activations_for, impedance, joint_torque, stiffness_from_springs
 from wingbeat.params import Joint
 
+from tolerances import FORMULA
+
 pos = st.floats(1e-4, 1e3)
 
 
@@ -29,15 +31,15 @@ def test_stiffness_is_the_torque_derivative_and_independent_of_deflection():
     x_c, x_d = 1.5e-3, 2e-4
     for psi in (-0.8, 0.0, 0.4, 1.2):
         dtau = jax.grad(lambda p: joint_torque(joint, x_c, x_d, p))(psi)
-        assert np.isclose(dtau, stiffness_from_springs(joint, x_c, x_d, psi), rtol=1e-12)
-        assert np.isclose(dtau, impedance(joint, x_c, x_d)[0], rtol=1e-12)
+        assert np.isclose(dtau, stiffness_from_springs(joint, x_c, x_d, psi), rtol=FORMULA)
+        assert np.isclose(dtau, impedance(joint, x_c, x_d)[0], rtol=FORMULA)
 
 
 def test_linear_springs_give_a_constant_stiffness():
     """Eq 9 with sigma constant (A = 0): co-activation no longer changes k_rot."""
     joint = Joint(pulley_radius=2e-3, A=0.0, B=150.0)
     ks = [impedance(joint, x_c, 0.0)[0] for x_c in (0.0, 1e-3, 4e-3)]
-    assert np.allclose(ks, 2 * joint.pulley_radius**2 * joint.B, rtol=1e-14)
+    assert np.allclose(ks, 2 * joint.pulley_radius**2 * joint.B, rtol=FORMULA)
     quadratic = Joint(pulley_radius=2e-3, A=1e6, B=150.0)
     assert impedance(quadratic, 4e-3, 0.0)[0] > impedance(quadratic, 1e-3, 0.0)[0]
 
@@ -49,4 +51,4 @@ def test_activations_round_trip():
     assert np.isclose(x_c + x_d, x1) and np.isclose(x_c - x_d, x2)
     k, p0 = impedance(joint, x_c, x_d)
     back = activations_for(joint, k, p0)
-    assert np.allclose(back, (x_c, x_d), rtol=1e-12)
+    assert np.allclose(back, (x_c, x_d), rtol=FORMULA)

@@ -17,6 +17,8 @@ from wingbeat.vehicle import Actuators, AirMotion, Command, VehicleState, flatte
     vehicle_model
 from wingbeat.wind import dryden_series, wind_at, wind_field
 
+from tolerances import FLIGHT_M, FORMULA
+
 
 @pytest.fixture(scope="module")
 def relative(params):
@@ -41,7 +43,8 @@ PITCH = ((0.3, 20.0), (-0.5, -40.0))
 def test_body_relative_at_rest_in_still_air_is_the_papers_form(params, relative, t):
     paper = _leaves(pitch_and_wrench(vehicle_model(params), t, PITCH, ACT))
     still = _leaves(pitch_and_wrench(vehicle_model(relative), t, PITCH, ACT, AirMotion((0.0,) * 3, (0.0,) * 3)))
-    np.testing.assert_allclose(still, paper, rtol=1e-12, atol=1e-15)
+    # two formulas, the same numbers: measured 3e-16 of the largest component apart
+    np.testing.assert_allclose(still, paper, rtol=FORMULA, atol=1e-15)
     moving = _leaves(pitch_and_wrench(vehicle_model(relative), t, PITCH, ACT, AirMotion((0.3, 0.0, 0.0), (0.0,) * 3)))
     assert np.abs(moving - paper).max() > 1e-4 * np.abs(paper).max()  # and the body's motion does reach it
 
@@ -74,7 +77,7 @@ def test_galilean_invariance_a_body_carried_by_the_wind_feels_still_air(relative
     air_c = air_motion(carried[:4], body_wind(lambda tt, p: tuple(w), 0.0, carried[:4]))
     forces_c = _leaves(pitch_and_wrench(model, 0.013, PITCH, ACT, air_c))
     forces_s = _leaves(pitch_and_wrench(model, 0.013, PITCH, ACT, air_motion(still[:4], None)))
-    np.testing.assert_allclose(forces_c, forces_s, rtol=1e-12, atol=1e-13)
+    np.testing.assert_allclose(forces_c, forces_s, rtol=FORMULA, atol=1e-13)  # measured equal to the bit
     for i in range(5):
         t = i * 2e-3
         carried = multirate_step(model, t, carried, 2e-3, 10, cmd, wind=lambda tt, p: tuple(w))
@@ -121,9 +124,10 @@ def test_physical_inertia_is_a_rigid_bodys_and_the_stated_geometrys():
 def test_gust_peak_and_timing_are_exact():
     field = wind_field(gust_peak=(1.2, -0.4, 0.2), gust_start=1.0, gust_length=0.4, duration=3.0)
     at = lambda t: np.array(wind_at(field, t, (0.0, 0.0, 0.0)), float)  # noqa: E731
-    np.testing.assert_allclose(at(1.2), (1.2, -0.4, 0.2), rtol=1e-15)
-    np.testing.assert_allclose(at(1.1), 0.5 * np.array((1.2, -0.4, 0.2)), rtol=1e-12)
-    assert not at(0.999).any() and not at(1.0).any() and not at(1.4001).any()
+    # cos at pi and pi / 2, to an ulp or two of another libm (measured exact and 1.4e-15)
+    np.testing.assert_allclose(at(1.2), (1.2, -0.4, 0.2), rtol=FORMULA)
+    np.testing.assert_allclose(at(1.1), 0.5 * np.array((1.2, -0.4, 0.2)), rtol=FORMULA)
+    assert not at(0.999).any() and not at(1.0).any() and not at(1.4001).any()  # exact zeros outside the gust
 
 
 def test_dryden_turbulence_has_its_intensity_and_correlation_time():
@@ -139,7 +143,7 @@ def test_dryden_turbulence_has_its_intensity_and_correlation_time():
 
 def test_the_same_seed_gives_the_same_wind():
     a, b, c = (wind_field(sigma=0.3, duration=2.0, seed=s) for s in (4, 4, 5))
-    np.testing.assert_array_equal(a.turbulence, b.turbulence)
+    np.testing.assert_array_equal(a.turbulence, b.turbulence)  # one program, the same seed: to the bit
     assert np.abs(a.turbulence - c.turbulence).max() > 0.01
 
 
@@ -164,6 +168,7 @@ def test_latency_bias_and_sample_hold_in_a_flight(params):
     sample = k - k % 4                   # 25 Hz of a 100 Hz loop: a new sample every 4th tick, held
     seen = np.maximum(sample - 3, 0)     # 30 ms late; before the start, the hover it started from
     bias = np.r_[np.array([1.0, -2.0, 3.0]) * 1e-3]
+    # a delayed copy plus the bias, one addition as here (measured equal to the bit)
     np.testing.assert_allclose(rec.measured_position, rec.position[seen] + bias, atol=1e-12)
     np.testing.assert_allclose(rec.measured_angles[:, [0, 2]], rec.angles[seen][:, [0, 2]] + np.radians([0.5, -0.5]),
                                atol=1e-12)
@@ -179,7 +184,8 @@ def test_batched_windy_flights_equal_single_flights(params):
     batch = S.fly_batch(setup, scs)
     for i, sc in enumerate(scs[:2]):
         single, _ = S.fly(setup, sc)
-        np.testing.assert_allclose(batch.position[i], single.position, rtol=0, atol=1e-12)
+        # two programs (vmapped, paired wings): measured 7e-17 m apart
+        np.testing.assert_allclose(batch.position[i], single.position, rtol=0, atol=FLIGHT_M)
     assert np.linalg.norm(batch.wind[0], axis=-1).max() == pytest.approx(math.hypot(0.5, 0.2), rel=1e-3)
     # drag acts on the airspeed: the gust pushes the vehicle downwind
     downwind = batch.position[0, 40:, 0].mean() - batch.position[2, 40:, 0].mean()  # the wing beat's shaking averages out

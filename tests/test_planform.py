@@ -13,6 +13,7 @@ from wingbeat.planform import Planform, blade_element_constants
 def test_rectangle_closed_form(a):
     """c = a R: (1/2) int c r^2 = a/6, (pi/2) int c^2 r = pi a^2/4, z_CoP = f a."""
     const = blade_element_constants(Planform.rectangle(a), math.pi, 0.25)
+    # QUADPACK integrates a polynomial exactly but for round-off (~1e-15): 1e-10 is far above any CPU's
     assert math.isclose(const.translational, a / 6, rel_tol=1e-10)
     assert math.isclose(const.rotational, math.pi * a**2 / 4, rel_tol=1e-10)
     assert math.isclose(const.z_cop, 0.25 * a, rel_tol=1e-10)

@@ -16,6 +16,8 @@ from wingbeat.planform import Planform
 from wingbeat.split_cycle import split_cycle_controller
 from wingbeat.wing import cycle_average, periodic_state, stroke, stroke_acceleration, wing_model
 
+from tolerances import FORMULA
+
 PARAMS = load_params()
 MODEL = wing_model(PARAMS)
 PERIOD = 2 * math.pi / MODEL.omega
@@ -26,6 +28,8 @@ STEPS = 200
 def test_split_one_half_is_the_sinusoid_to_the_last_bit():
     t = jnp.linspace(0.0, 3 * PERIOD, 3001)
     phi, phi_dot = stroke(MODEL, t, 0.1)
+    # the same operations, one at a time and in the same order (split_phase gives theta_w = theta exactly):
+    # equal to the bit on any CPU
     assert jnp.all(phi == MODEL.phi_0 * jnp.cos(MODEL.omega * t) + 0.1)
     assert jnp.all(phi_dot == -MODEL.phi_0 * MODEL.omega * jnp.sin(MODEL.omega * t))
 
@@ -40,7 +44,7 @@ def test_any_split_keeps_the_period_and_reverses_smoothly(split):
     # the reversals: +amplitude at 0, -amplitude after the downstroke's split * period, phi' = 0 at both
     for when, extreme in ((0.0, model.phi_0), (split * PERIOD, -model.phi_0), (PERIOD, model.phi_0)):
         angle, rate = stroke(model, jnp.asarray(when))
-        assert abs(angle - extreme) < 1e-12 and abs(rate) < 1e-9
+        assert abs(angle - extreme) < FORMULA and abs(rate) < 1e-9  # angle: a cosine at its extreme, ~1e-16 rad
     # continuous, with phi' its derivative (central differences, away from the kinks of phi'')
     eps = 1e-7
     for when in np.linspace(0.01, 0.99, 23) * PERIOD:
@@ -60,13 +64,17 @@ def test_mirrored_split_flips_thrust_and_keeps_lift():
     lift, thrust = _means(0.4)
     lift_m, thrust_m = _means(0.6)
     assert abs(thrust) > 0.1 * PARAMS.weight  # a 0.1 split change thrusts strongly
+    # periodic solves at tol=1e-9: measured 2e-12 and 6e-14 apart, far below the solve's own tolerance
     assert abs(thrust + thrust_m) < 1e-9 * abs(thrust) and abs(lift - lift_m) < 1e-9 * lift
     assert thrust > 0  # a faster downstroke (the backward sweep) thrusts forwards
 
 
 def test_symmetric_split_gives_no_mean_thrust():
     lift, thrust = _means(0.5)
-    assert lift > 0.4 * PARAMS.weight and abs(thrust) < 1e-12 * PARAMS.weight
+    # not round-off: what the periodic solve leaves at its tol=1e-9 (it stops at a residual of 2.7e-11 rad)
+    # is 3.9e-13 of the weight, 9e-17 solved to the last bit.  1e-10 is 250 times the solve's leftover and a
+    # billionth of the thrust a 0.1 change of split makes (test_mirrored_split_flips_thrust_and_keeps_lift)
+    assert lift > 0.4 * PARAMS.weight and abs(thrust) < 1e-10 * PARAMS.weight
 
 
 def test_set_split_cycle_makes_thrust_at_zero_set_point(capsys):
@@ -181,7 +189,7 @@ def test_inertial_stroke_power_averages_to_zero(split):
     t = jnp.linspace(0.0, PERIOD, 20000, endpoint=False)
     _, phi_dot = stroke(still, t)
     total, aero, inertial = PW.stroke_power(still, arms, 0.0, 0.0, phi_dot, stroke_acceleration(still, t), 0.0)
-    assert jnp.all(aero == 0.0) and jnp.allclose(total, inertial)
+    assert jnp.all(aero == 0.0) and jnp.allclose(total, inertial)  # K_trs = K_rot = 0: exact zeros
     assert abs(float(jnp.mean(inertial))) < 1e-7 * float(jnp.mean(jnp.abs(inertial)))
 
 
@@ -192,6 +200,7 @@ def test_periodic_cycle_power_is_the_aerodynamic_power():
     st = periodic_state(model, 3.7e-3, 0.0, steps=STEPS)
     cp = PW.cycle_power(model, PW.stroke_arms(PARAMS), 3.7e-3, 0.0, st.state, STEPS)
     assert abs(float(jnp.mean(cp.inertial))) < 1e-9 * float(jnp.mean(jnp.abs(cp.inertial)))
+    # power = aero + inertial: 1e-12 W is FORMULA of the 0.87 W (measured 1e-16 W)
     assert float(jnp.mean(cp.aero)) > 0 and abs(float(jnp.mean(cp.power) - jnp.mean(cp.aero))) < 1e-12
 
 
@@ -199,13 +208,13 @@ def test_muscle_power_is_spring_force_times_input_rate():
     """Holding a joint costs no mechanical power; stiffening it works against both springs (Eqs 1-14)."""
     j = PARAMS.joint
     held = PW.muscle_power(j, 3.7e-3, 0.1, 0.0, 0.0, 0.2)
-    assert held[0] == 0.0 and held[1] == 0.0
+    assert held[0] == 0.0 and held[1] == 0.0  # no input rate: exact zeros
     p1, p2 = PW.muscle_power(j, 3.7e-3, 0.0, 1e-2, 0.0, 0.0)
     from wingbeat.joint import activations_for, spring_force
 
     x_c, _ = activations_for(j, 3.7e-3, 0.0)
     expected = spring_force(j, x_c) * 1e-2 / (2 * j.pulley_radius**2 * j.A)
-    assert abs(p1 - expected) < 1e-12 * expected and abs(p2 - expected) < 1e-12 * expected
+    assert abs(p1 - expected) < FORMULA * expected and abs(p2 - expected) < FORMULA * expected
 
 
 # --------------------------------------------------------------------------- the split-cycle vehicle
@@ -222,7 +231,7 @@ def test_split_cycle_trim_hovers_on_its_stroke_shape(sc_flights):
     s, _ = sc_flights
     assert s.scheme == "split-cycle" and s.trim.residual < 1e-9
     assert abs(math.degrees(s.trim.amplitude) - 60.0) < 0.1 and abs(s.trim.split - 0.5) < 0.01  # the TI trim's stroke
-    assert s.trim.k_rot == PARAMS.split_cycle.k_rot and s.trim.psi_0 == 0.0
+    assert s.trim.k_rot == PARAMS.split_cycle.k_rot and s.trim.psi_0 == 0.0  # the preset's values, passed through
 
 
 def test_split_cycle_flies_to_the_paper_controllers_limits(sc_flights):
@@ -236,6 +245,7 @@ def test_split_cycle_flies_to_the_paper_controllers_limits(sc_flights):
     assert np.linalg.norm(blow.position[t >= 5.0], axis=1).max() < 0.05 and sum_b["arrival_time_s"] <= 4.12 + 0.25 + tick
     assert not any(x["crashed"] for x in (sum_t, sum_s, sum_b))
     # it steers with the stroke alone: joints passive and fixed, the shapes changed
+    # a lag already at its target stays there exactly: target + (x - target) * decay, x - target = 0
     assert np.all(seek.k_rot == PARAMS.split_cycle.k_rot) and np.all(seek.psi_0 == 0.0)
     assert np.ptp(seek.amplitude[:, 0] - seek.amplitude[:, 1]) > 0.01 and np.ptp(seek.split.mean(axis=1)) > 1e-3
 
@@ -247,7 +257,7 @@ def test_power_samples_are_the_flights_own(sc_flights):
     samples = PW.flight_samples(s, PARAMS, seek)
     assert np.abs(samples.end_psi[:-1] - seek.psi[1:]).max() < 1e-9
     assert samples.stroke_power.shape == (len(seek.crash), s.steps_per_tick * s.substeps, 2)
-    assert np.all(samples.muscles == 0.0)  # passive joints: no muscle work
+    assert np.all(samples.muscles == 0.0)  # passive joints: no muscle work (exact zeros)
 
 
 # --------------------------------------------------------------------------- bad input

@@ -12,6 +12,8 @@ from wingbeat.body import BodyState, euler_zxy, quaternion_zxy
 from wingbeat.params import with_overrides
 from wingbeat.vehicle import LEFT, RIGHT, Command, VehicleState, vehicle_model, wing_wrench
 
+from tolerances import FORMULA, STEPS_REL
+
 
 def test_wing_wrench_matches_a_hand_calculation(params):
     vm = vehicle_model(params)
@@ -25,8 +27,9 @@ def test_wing_wrench_matches_a_hand_calculation(params):
         y = side * (1.16e-2 / 2 + r * math.cos(phi) - z * math.sin(psi) * math.sin(phi))
         h = 2.89e-2 + z * (1 - math.cos(psi))
         force = np.array([thrust * math.cos(phi), -side * thrust * math.sin(phi), lift])
-        np.testing.assert_allclose([fx, fy, fz], force, rtol=1e-12)
-        np.testing.assert_allclose([mx, my, mz], np.cross([u, y, h], force), rtol=1e-12, atol=1e-15)
+        np.testing.assert_allclose([fx, fy, fz], force, rtol=FORMULA)
+        # atol: FORMULA of the moments' 1e-3 N m, for a component that cancels
+        np.testing.assert_allclose([mx, my, mz], np.cross([u, y, h], force), rtol=FORMULA, atol=1e-15)
     assert r == pytest.approx(6.35e-2 - 1.16e-2 / 2)
 
 
@@ -57,6 +60,7 @@ def test_free_fall_with_the_wings_still(params):
     v_term = math.sqrt(m * g / b)
     fall = v_term**2 / g * math.log(math.cosh(g * t / v_term))  # quadratic drag, from rest
     assert float(end.body.position[2]) == pytest.approx(-fall, rel=1e-6)
+    # exact zeros on any CPU (measured): still wings make no force, 0 * x = 0
     assert np.abs(np.asarray(end.body.position[:2])).max() < 1e-12
     assert np.abs(np.asarray(samples.angles)).max() < 1e-12
 
@@ -67,6 +71,7 @@ def test_tilted_body_falls_along_world_gravity_and_keeps_its_angles(params):
     q = quaternion_zxy(math.radians(20), math.radians(-30), math.radians(50))
     end, _ = F.open_loop(s, _at_rest(s, q), _still_command(), 5)
     t = 5 / p.stroke.frequency_hz
+    # RK4 is exact on a parabola: rounding only (measured 1e-16 m, 7e-15 deg)
     np.testing.assert_allclose(np.asarray(end.body.position), [0, 0, -0.5 * p.environment.g * t**2], atol=1e-10)
     np.testing.assert_allclose(np.degrees(np.asarray(euler_zxy(end.body.attitude))), [20, -30, 50], atol=1e-9)
 
@@ -155,7 +160,7 @@ def test_multirate_step_agrees_with_classical_rk4_of_the_whole_vehicle(trimmed):
     assert np.abs(np.asarray(end.body.position - ref.body.position)).max() < 5e-5  # measured 1.7e-5 m
     assert np.abs(np.asarray(end.body.attitude - ref.body.attitude)).max() < 1e-5
     assert np.abs(np.asarray(end.psi - ref.psi)).max() < 1e-5
-    np.testing.assert_allclose(np.asarray(end.k_rot), np.asarray(ref.k_rot), rtol=1e-12)  # lags solved exactly
+    np.testing.assert_allclose(np.asarray(end.k_rot), np.asarray(ref.k_rot), rtol=FORMULA)  # lags solved exactly
 
 
 def _shaped(state: VehicleState, amplitude, split) -> VehicleState:
@@ -192,4 +197,5 @@ def test_paired_wings_integrate_the_same_vehicle(params, case):
     leaves = lambda s: np.concatenate([np.ravel(x) for x in jax.tree_util.tree_leaves(s)])  # noqa: E731
     a, b = leaves(unflatten(single)), leaves(unflatten(paired))
     assert np.abs(a - leaves(state)).max() > 1e-3  # it moved
-    np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-13)
+    # two programs, 5 body steps: measured 2.6e-15 of each component apart
+    np.testing.assert_allclose(b, a, rtol=STEPS_REL, atol=STEPS_REL / 10)

@@ -18,6 +18,8 @@ def test_mirror_symmetry_of_the_set_point(params):
     for k in (8e-4, 1.4e-3, 4e-3):
         for p in (5.0, 15.0, 30.0):
             a, b = point_forces(params, k, p), point_forces(params, k, -p)
+            # periodic solves (numerics.periodic_tol = 1e-8 rad): measured 1.7e-9 and 7.9e-9 apart, set by where
+            # each solve stops, not by round-off
             assert math.isclose(a["mean_lift_N"], b["mean_lift_N"], rel_tol=1e-8)
             assert math.isclose(a["mean_thrust_N"], -b["mean_thrust_N"], rel_tol=1e-7)
         assert abs(point_forces(params, k, 0.0)["mean_thrust_per_weight"]) < 1e-8
@@ -136,7 +138,7 @@ def test_force_map_is_batched_point_forces(params):
 def test_same_inputs_same_numbers(params):
     a = point_forces(params, 2e-3, 7.0)
     b = point_forces(load_params(), 2e-3, 7.0)
-    assert a == b
+    assert a == b  # one program on the same inputs (or read back from the cache): to the bit
 
 
 @pytest.mark.parametrize("k", [1e-4, 2e-2])
