@@ -18,7 +18,7 @@ PACKAGE = Path(wingbeat.__file__).parent
 # is in the layer of the longest prefix that names it.
 LAYERS = (
     ("base", ("wingbeat", "wingbeat.errors", "wingbeat.params", "wingbeat.results", "wingbeat.cache",
-              "wingbeat._moved", "wingbeat.gym_registration")),
+              "wingbeat._moved", "wingbeat.gym_registration", "wingbeat.ranges")),
     ("physics", ("wingbeat.physics",)),
     # what the plant speaks and the controller it flies unless told otherwise
     ("control protocol", ("wingbeat.control.protocol", "wingbeat.control.mahjoubi2012")),

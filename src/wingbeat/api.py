@@ -11,6 +11,7 @@ from typing import Any
 
 from .errors import InputError
 from .params import Params, check_set_point, check_stiffness
+from .ranges import warn_far_outside
 from .report.flight import Flight, fly, scenario  # noqa: F401  (public: light to import, JAX loads on the first flight)
 
 
@@ -57,6 +58,7 @@ def cycle_average(params: Params, k_rot, psi0_deg, overrides: dict[str, Any] | N
         check_stiffness(k_value)
     if psi0_value is not None:
         check_set_point(psi0_value)
+    warn_far_outside({"k_rot": k_value, "psi0_deg": psi0_value})
     n = params.numerics
     steps = stable_steps(wing_model(params), params.controller.k_max if k_value is None else k_value,
                          n.steps_per_cycle)

@@ -56,11 +56,15 @@ class Flight:
 
 def scenario(name="target-seek", **fields):
     """A validated flight experiment (``wingbeat.sim.scenarios.Scenario``): see its fields for units."""
+    from ..ranges import scenario_values, warn_far_outside
     from ..sim.scenarios import Scenario, make_scenario
 
-    if isinstance(name, Scenario):
-        return name.model_copy(update=fields) if fields else name
-    return make_scenario(name=name, **fields)
+    if isinstance(name, Scenario):  # validated again with the new fields (model_copy(update=) would not)
+        sc = make_scenario(**{**name.model_dump(), **fields}) if fields else name
+    else:
+        sc = make_scenario(name=name, **fields)
+    warn_far_outside(scenario_values(sc))
+    return sc
 
 
 def fly(params: Params, scenario_or_name="target-seek", controller="mahjoubi2012", seed: int | None = None,
