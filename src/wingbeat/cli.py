@@ -568,6 +568,32 @@ def authority(
         typer.echo(f"wrote {out}/authority.json, attainable.png", err=True)
 
 
+@app.command()
+def stability(
+    preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
+    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object: a list of modes (growth rate and "
+                                                          "frequency each) and the averaged model's")] = False,
+    out: Annotated[Optional[Path], typer.Option("--out", help="folder for stability.json and multipliers.png")] = None,
+) -> None:
+    """Floquet modes of the hovering orbit: the stroke-to-stroke map of the full model, open loop, beside
+    the stroke-averaged model's eigenvalues."""
+    if out is not None:
+        _writable(out / "stability.json")
+    from .floquet import analyse, figure, text
+
+    p = _params(preset, config, set_)
+    report = analyse(p)
+    if out is not None:
+        from .results import write_json
+
+        write_json(report, out / "stability.json")
+        figure(report, out / "multipliers.png")
+    typer.echo(json.dumps({k: report[k] for k in ("period_s", "modes", "integrators", "averaged_modes", "comparison")})
+               if as_json else text(report))
+    if out is not None:
+        typer.echo(f"wrote {out}/stability.json, multipliers.png", err=True)
+
+
 def parse_range(text: str, name: str):
     """``START:STOP:N`` -> N evenly spaced values (inclusive), checked."""
     import numpy as np

@@ -1,0 +1,69 @@
+"""The stroke-to-stroke map's linearisation: its multipliers against finite differences of the map,
+and its least stable mode against a flown open-loop trajectory (wingbeat-physical)."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from wingbeat import floquet
+from wingbeat.api import flight_setup
+from wingbeat.flight import open_loop
+from wingbeat.params import load_params
+
+
+@pytest.fixture(scope="module")
+def physical():
+    setup = flight_setup(load_params("wingbeat-physical"))
+    return setup, floquet.linearise(setup)
+
+
+def test_the_orbit_is_periodic_and_hovers(physical):
+    _, smap = physical
+    assert smap.residual < 1e-9  # Newton's residual on the dynamic states
+    assert np.all(np.abs(smap.drift[:3]) < 1e-9)  # no mean drift [m/s]
+    assert abs(smap.mean_pitch) < 1e-9
+    assert floquet.integrator_coupling(smap) < 1e-12  # x, y, z, yaw feed nothing back
+
+
+def test_multipliers_match_central_differences_of_the_map(physical):
+    setup, smap = physical
+    d = list(floquet.DYNAMIC)
+    step = 1e-6 * (1.0 + np.abs(smap.x[d]))  # central differences: error ~ step^2, rounding ~ 1e-16 / step
+    points = np.concatenate([np.tile(smap.x, (len(d), 1)) + np.eye(21)[d] * s * sign
+                             for sign in (1, -1) for s in [step[:, None]]])
+    values = np.asarray(jax.jit(jax.vmap(lambda x: floquet.stroke_map(setup, x, jnp.asarray(smap.u))))(points))
+    fd = ((values[:len(d)] - values[len(d):]) / (2 * step[:, None]))[:, d].T
+    jac = smap.A[np.ix_(d, d)]
+    mu_fd, mu = (sorted(np.linalg.eigvals(a), key=lambda m: (-abs(m), m.imag)) for a in (fd, jac))
+    # the body's multipliers (|mu| > 1e-6); the wings' pitch multipliers are below 1e-16, rounding
+    big = [(a, b) for a, b in zip(mu, mu_fd) if abs(a) > 1e-6]
+    assert len(big) == 8
+    for a, b in big:
+        assert abs(a - b) <= 1e-4 * abs(a), (a, b)
+    assert np.abs(fd - jac).max() <= 1e-4 * np.abs(jac).max()
+
+
+def test_the_least_stable_mode_grows_as_flown(physical):
+    setup, smap = physical
+    modes = floquet.floquet(smap)
+    worst = modes[0]
+    assert worst.growth_rate > 1.0 and worst.kind == "lateral"  # wingbeat-physical: unstable roll, open loop
+    start = smap.x.copy()
+    direction = np.real(worst.vector)
+    start[list(floquet.DYNAMIC)] += 1e-6 * direction / np.abs(direction).max()
+    strokes = 6
+    n = setup.samples * setup.steps_per_tick  # samples per stroke: the body steps
+
+    def flown(x):
+        _, samples = open_loop(setup, floquet.vehicle_state(jnp.asarray(x)), floquet.command(jnp.asarray(smap.u)),
+                               strokes + 1)
+        return np.concatenate([samples.velocity, samples.angles, samples.rates], axis=1)[::n][:strokes + 1]
+
+    deviation = (flown(start) - flown(smap.x)).T
+    # the stroke-sampled deviation's own linear map in its leading two directions (a rank-2 fit)
+    u, _, _ = np.linalg.svd(deviation, full_matrices=False)
+    z = u[:, :2].T @ deviation
+    fit = z[:, 1:] @ np.linalg.pinv(z[:, :-1])
+    growth = np.log(np.abs(np.linalg.eigvals(fit))).max() / smap.period
+    assert abs(growth - worst.growth_rate) <= 0.1 * worst.growth_rate, (growth, worst.growth_rate)
