@@ -22,6 +22,7 @@ EXPECT = {  # a line each example must print: what it shows
     "full_authority.py": "full-authority to (-1, 1, 0.5): error at 7 s 0.0",
     "gusty_hover.py": "flapping counter-force dF_x/du = -0.0",
     "split_cycle.py": "split-cycle target seek: arrived at 4.",
+    "stability.py": "least stable mode: +3.",
 }
 
 

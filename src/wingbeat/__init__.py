@@ -32,6 +32,7 @@ _EXPORTS = {
     "SplitCycle": "split_cycle", "split_cycle_controller": "split_cycle", "stroke_map": "forcemap",
     "flight_samples": "power", "cycle_power": "power", "stroke_power": "power", "stroke_arms": "power",
     "actuator_power": "comparison",
+    "stroke_stability": "api", "stroke_jacobians": "api",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]
@@ -40,7 +41,7 @@ __all__ = sorted(_EXPORTS) + ["__version__"]
 _SUBMODULES = {"aero", "api", "body", "cache", "calibrate", "controller", "envs", "errors", "flight", "forcemap",
                "joint", "params", "planform", "plant", "plots", "results", "scenarios", "sensitivity", "study", "vehicle",
                "wing", "animate", "wind", "stability", "wind_report", "authority", "averaged", "full_authority",
-               "authority_report", "split_cycle", "power", "comparison"}
+               "authority_report", "split_cycle", "power", "comparison", "floquet"}
 
 
 def __getattr__(name):

@@ -217,6 +217,27 @@ def damping(params: Params):
     return derivatives(flight_setup(params))
 
 
+def stroke_stability(params: Params) -> dict:
+    """Floquet modes of the hovering orbit (the stroke-to-stroke map of the full model, open loop) beside
+    the stroke-averaged model's eigenvalues: the report of ``wingbeat stability`` (``wingbeat.floquet.analyse``).
+
+    ``report["modes"]``: one dict per mode, least stable first, with ``growth_rate_per_s`` (log|mu| / T),
+    ``frequency_rad_s`` (angle(mu) / T), ``multiplier`` and ``description``; ``report["comparison"]``: each
+    averaged mode beside the full one it predicts, and whether the prediction ``holds``."""
+    from .floquet import analyse
+
+    return analyse(params, flight_setup(params))
+
+
+def stroke_jacobians(params: Params):
+    """The stroke-to-stroke map linearised at the hovering orbit (``wingbeat.floquet.StrokeMap``):
+    x_{n+1} - x = A (x_n - x) + B (u_n - u) over the states ``wingbeat.floquet.STATE`` and the five TI
+    inputs (k_L, k_R, psi0_L, psi0_R, beta), each command held for a stroke."""
+    from .floquet import linearise
+
+    return linearise(flight_setup(params))
+
+
 def inputs(params: Params, scenario_or_name="target-seek", **scenario_fields):
     """Per-tick inputs (targets, pitch references, noise) and the impulse of an experiment, for rollout."""
     from .scenarios import flight_inputs, impulse
