@@ -316,8 +316,12 @@ def compare(full: list[Mode], averaged: list[Mode], tolerance: float = 0.2) -> l
     from scipy.optimize import linear_sum_assignment
 
     body = [DYNAMIC.index(i) for i in BODY]
-    avg = [a for a in averaged if a.frequency >= 0]
-    candidates = [f for f in full if f.frequency >= 0 and abs(f.multiplier) > 1e-12]
+    def first(modes):  # one of each conjugate pair
+        return [m for m in modes if m.multiplier.imag >= -1e-12 * abs(m.multiplier)]
+
+    avg = first(averaged)
+    # the body's modes: resolved, and led by a body state, not by the wings' pitch
+    candidates = [f for f in first(full) if abs(f.multiplier) > 1e-12 and not f.description.split(": ")[1].startswith("wing")]
 
     def overlap(a, f):
         v = f.vector[body]
