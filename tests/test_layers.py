@@ -182,3 +182,59 @@ def test_the_checks_catch_a_cycle_and_an_upward_import(tmp_path):
                              ["wingbeat.physics.wing", "wingbeat.report.section"]]
     assert upward(edges) == ["wingbeat.physics.wing (layer physics) imports wingbeat.report.section "
                              "(layer report) on line 2, at module level"]
+
+
+def _scopes(tree):
+    """The module and each function: (name, the import statements directly in its body, nested blocks included)."""
+    def own(node):
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)):
+                continue
+            if isinstance(child, (ast.Import, ast.ImportFrom)):
+                yield child
+            yield from own(child)
+
+    yield "<module>", list(own(tree))
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            yield node.name, list(own(node))
+
+
+def test_every_import_of_the_package_resolves_inside_functions_too():
+    """An import inside a function runs only when the function does: one that names no module or
+    name (a relative path not updated by a move) would fail only then, so each is resolved here."""
+    import importlib
+
+    missing = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        name = module_name(path)
+        here = name if is_package(name) else name.rsplit(".", 1)[0]
+        for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            if isinstance(node, ast.ImportFrom) and node.level:
+                base = here.split(".")
+                source = ".".join(base[:len(base) - (node.level - 1)]) + (f".{node.module}" if node.module else "")
+                if not is_module(source):
+                    missing.append(f"{name}:{node.lineno}: no module {source}")
+                    continue
+                module = importlib.import_module(source)
+                missing += [f"{name}:{node.lineno}: {source} has no {a.name}" for a in node.names
+                            if not (hasattr(module, a.name) or is_module(f"{source}.{a.name}"))]
+    assert not missing, "\n".join(missing)
+
+
+def test_no_name_is_imported_twice_in_one_scope():
+    """Two imports binding one name in a module or function: the second silently replaces the first
+    (two modules' make_config, say)."""
+    twice = []
+    for path in sorted(PACKAGE.rglob("*.py")):
+        for scope, nodes in _scopes(ast.parse(path.read_text(), str(path))):
+            seen = {}
+            for node in nodes:
+                for a in node.names:
+                    bound = a.asname or a.name.split(".")[0]
+                    # `import a` and `import a.b` both bind the package a: the same object
+                    what = (getattr(node, "module", None), a.name if a.asname or isinstance(node, ast.ImportFrom) else bound)
+                    if seen.get(bound, what) != what:
+                        twice.append(f"{module_name(path)}:{node.lineno} ({scope}): {bound}")
+                    seen[bound] = what
+    assert not twice, "\n".join(twice)

@@ -18,7 +18,7 @@ from ..params import load_params, with_overrides
 from ..results import write_netcdf, write_text
 from ..sim.scenarios import make_scenario
 from ..sim.trim import flight_setup
-from ..studies.sensitivity import make_config, run_sensitivity
+from ..studies.sensitivity import make_config as sensitivity_config, run_sensitivity
 from ..studies.study import make_config, run_study
 from . import authority as authority_report, ti_vs_sc as comparison, wind as wind_report
 from .flight import fly
@@ -265,7 +265,7 @@ SENSITIVITY_SEEDS = 8  # reduced here to keep `make reproduce` short; the full r
 
 def sensitivity_section(out: Path, log=print) -> str:
     log(f"Sensitivity: each unprinted or chosen value -25 % and +25 % ({SENSITIVITY_SEEDS} seeds for 7.4)")
-    return run_sensitivity(out / "sensitivity", make_config(seeds=SENSITIVITY_SEEDS), log=log)
+    return run_sensitivity(out / "sensitivity", sensitivity_config(seeds=SENSITIVITY_SEEDS), log=log)
 
 
 def _figures_and_section4(out: Path, log=print) -> str:

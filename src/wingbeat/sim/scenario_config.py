@@ -122,7 +122,6 @@ def sensor_ticks(latency_s: float, sensor_rate_hz: float | None, dt: float) -> t
 
     The rules the model cannot break, each an InputError naming its field: a latency within [0, 1] s,
     a sample rate that divides the control rate."""
-    from .errors import InputError
 
     if not (math.isfinite(latency_s) and 0.0 <= latency_s <= 1.0):
         raise InputError(f"latency_s: must be within [0, 1] s (got {latency_s})")
