@@ -30,7 +30,7 @@ LAYERS = (
     ("studies", ("wingbeat.studies",)),
     ("report", ("wingbeat.report",)),
     ("api", ("wingbeat.api",)),
-    ("command line", ("wingbeat.cli", "wingbeat.__main__")),
+    ("command line", ("wingbeat.cli", "wingbeat.cli_common", "wingbeat.cli_studies", "wingbeat.__main__")),
 )
 API_USERS = {"wingbeat.cli"}
 
