@@ -116,7 +116,7 @@ def test_sensitivity_chunks_are_checked_the_same_way(tmp_path):
     import xarray as xr
 
     from wingbeat.studies.sensitivity import make_config, prepare
-    from wingbeat.studies.study import _chunk_path, write_chunk
+    from wingbeat.studies.chunks import _chunk_path, write_chunk
 
     config = make_config(seeds=1)
     for i in range(len(config.variants)):

@@ -40,7 +40,7 @@ KeepOpt = Annotated[bool, typer.Option("--keep-trajectories", help="also keep ev
 @contextlib.contextmanager
 def _interrupted(ctx: typer.Context, what: str, folder: Path):
     """Ctrl-C in a resumable command: one line (what is safe, the command that resumes), exit status 130."""
-    from .studies.study import Interrupted
+    from .studies.runner import Interrupted
 
     try:
         yield

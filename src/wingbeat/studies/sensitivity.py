@@ -113,7 +113,7 @@ def _chunk_path(folder: Path, index: int) -> Path:
 
 
 def _write_variant(folder: Path, index: int, result: dict) -> None:
-    from .study import write_chunk
+    from .chunks import write_chunk
 
     ds = xr.Dataset({k: ("variant", [v]) for k, v in result.items()}, coords={"variant": [index]})
     write_chunk(ds, _chunk_path(folder, index))
@@ -122,7 +122,7 @@ def _write_variant(folder: Path, index: int, result: dict) -> None:
 def prepare(folder: Path, config: SensitivityConfig, force: bool = False, log=print) -> list[int]:
     """Check or write DIR/sensitivity.json; return the variants still to compute (missing, or not
     matching their checksum: each of those is one line to ``log``)."""
-    from .study import chunks_to_compute
+    from .chunks import chunks_to_compute
 
     folder = Path(folder)
     stored = folder / "sensitivity.json"
@@ -145,8 +145,8 @@ def prepare(folder: Path, config: SensitivityConfig, force: bool = False, log=pr
 def run_sensitivity(folder, config: SensitivityConfig, workers: int | None = None, scheduler: str | None = None,
                     force: bool = False, log=print) -> str:
     """Compute the missing variants (and those that do not match their checksum), then write results.nc,
-    table.md and tornado.png; return the table.  Ctrl-C raises :class:`wingbeat.study.Interrupted`."""
-    from .study import Interrupted, _client, run_pieces
+    table.md and tornado.png; return the table.  Ctrl-C raises :class:`wingbeat.studies.runner.Interrupted`."""
+    from .runner import Interrupted, _client, run_pieces
 
     folder = Path(folder)
     todo = prepare(folder, config, force, log)
