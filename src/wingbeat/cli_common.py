@@ -11,7 +11,7 @@ import typer
 PresetOpt = Annotated[str, typer.Option("--preset", help="parameter preset (see `wingbeat params --list`)")]
 ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="TOML file of parameter overrides")]
 SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="NAME=VALUE override, e.g. wing.J_psi=1e-9")]
-ControllerOpt = Annotated[str, typer.Option("--controller", help="controller: mahjoubi2012 (the paper's), full-authority or "
+ControllerOpt = Annotated[str, typer.Option("--controller", help="controller: mahjoubi2012 (the paper's), full-authority, split-cycle or "
                                                                   "MODULE:FACTORY, a function of the parameters")]
 
 
