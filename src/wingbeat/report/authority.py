@@ -192,5 +192,5 @@ def _text(result: dict, errors: dict, rows: list[dict], results: dict) -> str:
         "has no 25 Hz shaking; the paper's hybrid controller switches modes on thresholds, which turns small "
         "differences into the centimetres above.  Its speed: `make bench`.", "",
         "### The paper's controller and the full-authority controller", "", *lines, "",
-        "The full-authority controller (`--controller full-authority`, `wingbeat.full_authority`) is designed "
-        "and tuned on the averaged model (`python -m wingbeat.full_authority`) and flown here on the full one."])
+        "The full-authority controller (`--controller full-authority`, `wingbeat.control.full_authority`) is designed "
+        "and tuned on the averaged model (`python -m wingbeat.control.full_authority`) and flown here on the full one."])
