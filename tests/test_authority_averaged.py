@@ -1,11 +1,8 @@
 """The stroke-averaged vehicle (wingbeat.analysis.averaged): its wrench map, its hover and its speed of agreement."""
 
-import dataclasses
-
 import jax
 import jax.numpy as jnp
 import numpy as np
-import pytest
 
 from wingbeat.analysis import averaged as av
 from wingbeat.api import flight_setup
@@ -13,6 +10,7 @@ from wingbeat.analysis.authority import trim_inputs
 from wingbeat.sim.trim import hover_command
 from wingbeat.sim.scenario_config import make_scenario
 
+from hold import Hold
 from tolerances import FLIGHT_M
 
 
@@ -37,20 +35,6 @@ def test_map_matches_exact_wrench_and_hovers_at_the_trim(params):
     approx = np.asarray(av.mean_wrench(m, v[:2], v[2:4], v[4]))
     assert np.abs(approx - exact).max() < 1e-3 * params.weight
     assert abs(approx[3]) > 1e-2 * params.weight * params.body.R_0  # a real roll moment, not a zero
-
-
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
-class Hold:
-    """Commands a fixed input; no state."""
-
-    command: object
-
-    def init(self, trim, start):
-        return jnp.zeros(())
-
-    def step(self, state, measurement, reference):
-        return state, self.command
 
 
 def test_averaged_vehicle_hovers_trimmed_and_rolls_with_differential_stiffness(params):

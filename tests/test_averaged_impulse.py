@@ -1,9 +1,5 @@
 """The stroke-averaged vehicle under a Section 7.5 blow: the impulse's force and torque, each where it belongs."""
 
-import dataclasses
-
-import jax
-import jax.numpy as jnp
 import numpy as np
 
 from wingbeat.analysis import averaged as av
@@ -11,19 +7,7 @@ from wingbeat.api import flight_setup
 from wingbeat.sim.trim import hover_command
 from wingbeat.sim.scenario_config import make_scenario
 
-
-@jax.tree_util.register_dataclass
-@dataclasses.dataclass(frozen=True)
-class Hold:
-    """Commands a fixed input; no state."""
-
-    command: object
-
-    def init(self, trim, start):
-        return jnp.zeros(())
-
-    def step(self, state, measurement, reference):
-        return state, self.command
+from hold import Hold
 
 
 def test_a_blow_changes_momentum_by_its_force_and_spin_by_its_torque(params):

@@ -380,14 +380,8 @@ def authority(
 
     p = _params(preset, config, set_)
     result = control_authority(p)
-    if out is not None:
-        from .results import write_json
-
-        write_json(result, out / "authority.json")
-        attainable_figure(p, out / "attainable.png", result["trim_wrench"])
-    typer.echo(json.dumps(result) if as_json else text(result))
-    if out is not None:
-        typer.echo(f"wrote {out}/authority.json, attainable.png", err=True)
+    _report(out, "authority.json", result, "attainable.png",
+            lambda path: attainable_figure(p, path, result["trim_wrench"]), result if as_json else None, text(result))
 
 
 @app.command()
@@ -405,15 +399,23 @@ def stability(
 
     p = _params(preset, config, set_)
     report = analyse(p)
+    shown = {k: report[k] for k in ("period_s", "modes", "integrators", "averaged_modes", "comparison")}
+    _report(out, "stability.json", report, "multipliers.png", lambda path: figure(report, path),
+            shown if as_json else None, text(report))
+
+
+def _report(out: Optional[Path], name: str, result: dict, figure_name: str, draw, as_json: dict | None,
+            text: str) -> None:
+    """An analysis command's output: ``result`` as JSON and its figure (``draw(path)``) in ``out`` if
+    given; on stdout ``as_json`` (with --json) or else ``text``."""
     if out is not None:
         from .results import write_json
 
-        write_json(report, out / "stability.json")
-        figure(report, out / "multipliers.png")
-    typer.echo(json.dumps({k: report[k] for k in ("period_s", "modes", "integrators", "averaged_modes", "comparison")})
-               if as_json else text(report))
+        write_json(result, out / name)
+        draw(out / figure_name)
+    typer.echo(json.dumps(as_json) if as_json is not None else text)
     if out is not None:
-        typer.echo(f"wrote {out}/stability.json, multipliers.png", err=True)
+        typer.echo(f"wrote {out}/{name}, {figure_name}", err=True)
 
 
 def parse_range(text: str, name: str):
