@@ -289,7 +289,7 @@ def full_authority(params: Params, gains: FullAuthorityGains | None = None) -> F
     slope = jax.jacfwd(lambda k: mean_wrench(m, jnp.stack([k, trim.k_rot]), jnp.full(2, trim.psi_0), trim.beta))(trim.k_rot)
     arm_roll = float(slope[3] / slope[2])  # dM_x / dF_z when the left wing alone stiffens
     return FullAuthority(gains or FullAuthorityGains(), m, b.m_body, params.environment.g, b.b_v,
-                         jnp.asarray([b.J_xx, b.J_yy, b.J_zz]), b.b_omega, b.R_0, arm_roll, jnp.asarray(lower),
+                         jnp.asarray(b.inertia_diagonal), b.b_omega, b.R_0, arm_roll, jnp.asarray(lower),
                          jnp.asarray(upper), 1.0 / c.rate_hz, samples_per_cycle(params) * c.average_cycles)
 
 

@@ -124,7 +124,7 @@ def split_cycle_controller(params: Params, gains: FullAuthorityGains | None = No
     upper = np.array([*[math.radians(sc.amplitude_max_deg)] * 2, sc.split_max, sc.split_max, beta])
     hover = np.array([0.0, params.weight, 0.0, 0.0, 0.0])
     return SplitCycle(gains or GAINS, None, b.m_body, params.environment.g, b.b_v,
-                      jnp.asarray([b.J_xx, b.J_yy, b.J_zz]), b.b_omega, b.R_0, b.R_0, jnp.asarray(lower),
+                      jnp.asarray(b.inertia_diagonal), b.b_omega, b.R_0, b.R_0, jnp.asarray(lower),
                       jnp.asarray(upper), 1.0 / c.rate_hz, samples_per_cycle(params) * c.average_cycles,
                       sc.k_rot, jnp.asarray(u0), jnp.asarray(hover), jnp.asarray(np.linalg.inv(jac)), jnp.asarray(jac))
 
