@@ -27,6 +27,7 @@ import os
 # two CPU devices for the batched flights (must precede the first JAX import)
 os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=2")
 
+import dataclasses  # noqa: E402
 import math  # noqa: E402
 import platform  # noqa: E402
 import shutil  # noqa: E402
@@ -210,6 +211,20 @@ def bench_flight():
     S.fly_batch(setup, batch[:-1])
     one_device = best_of(lambda: S.fly_batch(setup, batch[:-1]), repeats=2) * n / (n - 1)
 
+    # the same batch with the wing substeps unrolled (Plant.unrolled_substeps, as the environments run)
+    scanned_plant = S.flight_plant
+    S.flight_plant = lambda *a, **k: dataclasses.replace(scanned_plant(*a, **k), unrolled_substeps=True)
+    try:
+        t = time.perf_counter()
+        S.fly_batch(setup, batch[:-1])
+        unrolled_first = time.perf_counter() - t
+        unrolled = best_of(lambda: S.fly_batch(setup, batch[:-1]), repeats=2) * n / (n - 1)
+    finally:
+        S.flight_plant = scanned_plant
+    t = time.perf_counter()
+    S.fly_batch(setup, batch[:-2])  # a new shape: compiled again, scanned
+    scanned_first = time.perf_counter() - t
+
     steps = F.step_sizes(setup)
     print("flight: 6 s target-seek (default preset)")
     print(f"  RK4 steps (multirate)         wing pitch {steps['step_s'] * 1e6:.0f} us ({steps['steps_per_cycle']} per stroke), "
@@ -226,6 +241,9 @@ def bench_flight():
           f"{coupled_steps} steps per stroke {coupled * 1e3:.1f} ms -> {coupled / multirate:.1f} x")
     print(f"  {n} flights, vmap, 1 device   {one_device:8.2f} s   -> {n * 6 / one_device:,.0f} vehicle-s per s")
     print(f"  {n} flights, vmap, {len(jax.devices())} devices  {sharded:8.2f} s   -> {n * 6 / sharded:,.0f} vehicle-s per s")
+    print(f"  {n} flights, unrolled substeps {unrolled:7.2f} s   -> {n * 6 / unrolled:,.0f} vehicle-s per s, 1 device "
+          f"({one_device / unrolled:.2f} x the scanned; first call {unrolled_first:.1f} s against the scanned's "
+          f"{scanned_first:.1f} s)")
 
 
 def bench_moving_air(n=256):

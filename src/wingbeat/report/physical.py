@@ -154,6 +154,9 @@ def section(out: Path, log=print) -> str:
         noise = (f"{n['arrived']}/{n['flights']} = {n['rate']:.0%} [{n['ci95'][0]:.0%}, {n['ci95'][1]:.0%}]{crashed}"
                  if n["flights"] else "not flown: the seek without noise crashed")
         lines.append(f"| {r['controller']} | {hover} | {seek} | {blow} | {noise} |")
+    lines += ["", "A crash time here is when round-off, grown on the unstable orbit, tips the vehicle over: the last bits "
+              "of the arithmetic (another CPU, another compiled form of the same integrator) move it by tenths of a "
+              "second; that the flight crashes does not move."]
     lines += ["", "Power and bandwidth (the flights that did not crash; W per N of weight; TI has one stroke actuator for both wings, SC one per wing; "
               "body-relative forces as flown):", "",
               "| controller | flight | stroke power (mean positive) | stroke peak | joint muscles | joint f95 |",

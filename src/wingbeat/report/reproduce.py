@@ -298,9 +298,30 @@ def _log_stderr(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 
 
-def _part(function, out: Path):
+def _timed(name, function, out: Path, log):
+    """One part, and a line saying how long it took and how much of that was XLA compiling (the part
+    of a cold run that a warm cache removes)."""
+    import jax.monitoring
+
+    compiling = [0.0]
+
+    def listener(event: str, seconds: float, **_):
+        if event == "/jax/core/compile/backend_compile_duration":
+            compiling[0] += seconds
+
+    jax.monitoring.register_event_duration_secs_listener(listener)
+    begin = time.perf_counter()
+    try:
+        return function(out, log)
+    finally:
+        jax.monitoring.unregister_event_duration_listener(listener)
+        log(f"part {name if isinstance(name, str) else ' + '.join(name)}: {time.perf_counter() - begin:.0f} s, "
+            f"{compiling[0]:.0f} s of it compiling")
+
+
+def _part(name, function, out: Path):
     """One part in a worker process; its progress goes to stderr."""
-    return function(out, _log_stderr)
+    return _timed(name, function, out, _log_stderr)
 
 
 def default_jobs() -> int:
@@ -319,14 +340,14 @@ def run(out: Path, log=print, jobs: int = 1) -> Path:
     out = Path(out)
     t0 = time.perf_counter()
     if jobs <= 1:
-        results = [function(out, log) for _, function in PARTS]
+        results = [_timed(name, function, out, log) for name, function in PARTS]
     else:
         import multiprocessing
         from concurrent.futures import ProcessPoolExecutor
 
         log(f"computing the report's {len(PARTS)} parts in {jobs} worker processes")
         with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
-            results = [f.result() for f in [pool.submit(_part, function, out) for _, function in PARTS]]
+            results = [f.result() for f in [pool.submit(_part, name, function, out) for name, function in PARTS]]
     parts = {}
     for (name, _), result in zip(PARTS, results):
         parts.update(zip(name, result) if isinstance(name, tuple) else [(name, result)])

@@ -98,6 +98,11 @@ class Plant:
     # flight runs about 1.8 times faster, a vmapped batch slower; the same to rounding (a vehicle whose
     # roll grows from round-off, like wingbeat-physical's, then crashes at other times)
     paired_wings: bool = dataclasses.field(default=False, metadata={"static": True})
+    # the wing substeps unrolled in the compiled program rather than a lax.scan: a batch then runs about
+    # 1.4 times faster, but compiles 3-5 times longer (a body-relative flight: 30 s rather than 6 s, on
+    # 2 cores).  A flight, a batch, a study is compile-bound (seconds of flying); an environment, compiled
+    # once and stepped for hours, is not.  The same to rounding.
+    unrolled_substeps: bool = dataclasses.field(default=False, metadata={"static": True})
 
     def with_sensors(self, latency_s: float = 0.0, sample_rate_hz: float | None = None) -> Plant:
         """This plant with a measurement latency [s] (0 to 1) and a sensor sample rate (None: every tick)."""
@@ -290,7 +295,7 @@ def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref
     def substep(st, xs):
         ti, push = xs
         return multirate_step(plant.vehicle, ti, st, h, plant.substeps, cmd, tuple(push * impulse.force),
-                              tuple(push * impulse.torque), scan_substeps=checkpoint, wind=field,
+                              tuple(push * impulse.torque), scan_substeps=checkpoint or not plant.unrolled_substeps, wind=field,
                               paired=plant.paired_wings), None
 
     new, _ = lax.scan(jax.checkpoint(substep) if checkpoint else substep, flatten(state, plant.paired_wings),
