@@ -275,6 +275,23 @@ def test_batched_flights_equal_single_flights(setup):
         np.testing.assert_allclose(batch.position[i], single.position, rtol=0, atol=FLIGHT_M)
 
 
+def test_scanned_and_unrolled_wing_substeps_fly_the_same_flight(setup):
+    """Plant.unrolled_substeps: flights run the wing substeps in a scan, the environments unrolled; the
+    same integrator compiled two ways, so the same closed-loop flight to rounding."""
+    import dataclasses
+
+    sc = S.make_scenario(name="perturbation", duration_s=0.5, seed=3, noise_pos_mm=1.0)
+    controller = S.paper_controller(setup)
+    plant = S.flight_plant(setup, sc)
+    vehicle, trim = S._start(setup)
+    start = P.flight_state(controller, vehicle, trim, jnp.zeros(3))
+    scanned, unrolled = (P.rollout(dataclasses.replace(plant, unrolled_substeps=u), controller, start,
+                                   S.flight_inputs(setup, sc), S.impulse(sc)) for u in (False, True))
+    assert np.abs(np.asarray(scanned.position[-1])).max() > 1e-3  # it moved
+    np.testing.assert_allclose(unrolled.position, scanned.position, rtol=0, atol=FLIGHT_M)
+    np.testing.assert_allclose(unrolled.k_rot, scanned.k_rot, rtol=1e-9)
+
+
 def test_impulse_changes_momentum_by_force_times_duration():
     p = with_overrides(load_params(), stroke={"phi_0_deg": 0.0}, body={"b_v": 0.0})
     s = F.setup(p, trimmed=False)
