@@ -1,7 +1,8 @@
-"""Train Stable-Baselines3 PPO on wingbeat/Hover-v0 through the vector adapter; reproduces the PPO
-row of docs/rl.md (needs ``pip install 'wingbeat[rl]'``).
+"""Train Stable-Baselines3 PPO on wingbeat/Hover-v0 (or TargetSeek-v0) through the vector adapter;
+reproduces the PPO rows of docs/rl.md (needs ``pip install 'wingbeat[rl]'``).
 
-    python examples/train_ppo.py                      # 200,000 steps, seed 0, the documented settings
+    python examples/train_ppo.py                      # Hover-v0, 200,000 steps, seed 0, the documented settings
+    python examples/train_ppo.py --task target-seek --steps 1000000   # TargetSeek-v0, targets within 0.5 m
     python examples/train_ppo.py --steps 4096 --episodes 2   # a smoke run (the test's)
 
 Evaluation: 10 episodes of the Gymnasium env (seeds 1000..1009), the trained policy deterministic,
@@ -25,8 +26,12 @@ SETTINGS = dict(n_steps=256, batch_size=512, n_epochs=10, learning_rate=3e-4, ga
                 clip_range=0.2, ent_coef=0.0, policy_kwargs=dict(net_arch=[64, 64], log_std_init=-1.0))
 
 
+# TargetSeek-v0 as documented (docs/rl.md): targets within 0.5 m, reaching them weighted over holding still
+TARGET_SEEK = dict(target_range_m=0.5, reward={"distance": 0.8, "velocity": 0.1, "rates": 0.05, "effort": 0.05})
+
+
 def evaluate(env, policy, seeds):
-    """(return, final distance from the start [m], crashed) per seeded episode."""
+    """(return, final distance from the start or target [m], crashed) per seeded episode."""
     out = []
     for seed in seeds:
         obs, info = env.reset(seed=int(seed))
@@ -41,6 +46,7 @@ def evaluate(env, policy, seeds):
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--steps", type=int, default=200_000)
+    p.add_argument("--task", choices=("hover", "target-seek"), default="hover")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--envs", type=int, default=16)
     p.add_argument("--episodes", type=int, default=10)
@@ -50,7 +56,9 @@ def main():
     args = p.parse_args()
     torch.set_num_threads(1)  # the MLP is small: more threads only contend with JAX's
     env_kw = {"residual": True} if args.residual else {}  # the documented row: direct, on the trim
-    venv = wingbeat.sb3_vec_env(args.envs, "hover", seed=args.seed, **env_kw)
+    if args.task == "target-seek":
+        env_kw.update(TARGET_SEEK)
+    venv = wingbeat.sb3_vec_env(args.envs, args.task, seed=args.seed, **env_kw)
     settings = {**SETTINGS, "gamma": args.gamma,
                 "policy_kwargs": {**SETTINGS["policy_kwargs"], "log_std_init": args.log_std}}
     model = PPO("MlpPolicy", venv, seed=args.seed, verbose=0, **settings)
@@ -60,7 +68,7 @@ def main():
     print(f"trained {model.num_timesteps} steps in {seconds:.0f} s ({model.num_timesteps / seconds:,.0f} steps/s)")
 
     seeds = 1000 + np.arange(args.episodes)
-    env = gym.make("wingbeat/Hover-v0", **env_kw)
+    env = gym.make("wingbeat/Hover-v0" if args.task == "hover" else "wingbeat/TargetSeek-v0", **env_kw)
     rng = np.random.default_rng(0)
     rows = {"trained": evaluate(env, lambda o: model.predict(o, deterministic=True)[0], seeds),
             "zero action": evaluate(env, lambda o: np.zeros(5), seeds),
