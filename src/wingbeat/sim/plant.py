@@ -100,8 +100,9 @@ class Plant:
     paired_wings: bool = dataclasses.field(default=False, metadata={"static": True})
     # the wing substeps unrolled in the compiled program rather than a lax.scan: a batch then runs about
     # 1.4 times faster, but compiles 3-5 times longer (a body-relative flight: 30 s rather than 6 s, on
-    # 2 cores).  A flight, a batch, a study is compile-bound (seconds of flying); an environment, compiled
-    # once and stepped for hours, is not.  The same to rounding.
+    # 2 cores).  A batch or a study is compile-bound (minutes of flying); a single flight, compiled once into
+    # the persistent cache and flown again and again, and an environment, stepped for hours, are not
+    # (scenarios.flight_plant, envs).  The same to rounding.
     unrolled_substeps: bool = dataclasses.field(default=False, metadata={"static": True})
 
     def with_sensors(self, latency_s: float = 0.0, sample_rate_hz: float | None = None) -> Plant:
