@@ -98,8 +98,8 @@ class Plant:
     # flight runs about 1.8 times faster, a vmapped batch slower; the same to rounding (a vehicle whose
     # roll grows from round-off, like wingbeat-physical's, then crashes at other times)
     paired_wings: bool = dataclasses.field(default=False, metadata={"static": True})
-    # the wing substeps unrolled in the compiled program rather than a lax.scan: a batch then runs about
-    # 1.4 times faster, but compiles 3-5 times longer (a body-relative flight: 30 s rather than 6 s, on
+    # the wing substeps unrolled in the compiled program rather than a lax.scan: a batch then runs
+    # 1.4-1.7 times faster (make bench), but compiles 3-5 times longer (a body-relative flight: 30 s rather than 6 s, on
     # 2 cores).  A batch or a study is compile-bound (minutes of flying); a single flight, compiled once into
     # the persistent cache and flown again and again, and an environment, stepped for hours, are not
     # (scenarios.flight_plant, envs).  The same to rounding.
