@@ -52,14 +52,14 @@ def test_second_process_reuses_the_trim_and_compiles_as_few(tmp_path):
     assert second["trim"] == first["trim"]  # every float, exactly: the second process reads the first's
     a, b = (xr.load_dataset(tmp_path / d / "trajectory.nc") for d in "ab")
     xr.testing.assert_identical(a.drop_attrs(), b.drop_attrs())  # one flight program, one machine: to the bit
-    # forces: its periodic solve; fly: the trim solve and the flight (the controller's initial state
-    # is compiled into the flight)
-    assert first["compiles"] == {"forces": 1, "fly": 2}
+    # forces: its periodic solve; fly: the trim solve, the flight's start (the controller's initial
+    # state) and the one segment it is flown in
+    assert first["compiles"] == {"forces": 1, "fly": 3}
 
 
 def test_an_exported_flight_flies_bitwise_like_the_traced_one(params, monkeypatch, tmp_path):
-    """The traced flight kept in the cache (jax.export) gives the numbers of jit to the last bit, and a
-    change of the package's source makes a new entry rather than reusing the old one."""
+    """The flight's segment kept in the cache (jax.export) flies the flight that one traced rollout
+    does, and a change of the package's source makes a new entry rather than reusing the old one."""
     import numpy as np
 
     from wingbeat import cache
@@ -68,14 +68,17 @@ def test_an_exported_flight_flies_bitwise_like_the_traced_one(params, monkeypatc
 
     monkeypatch.setenv("WINGBEAT_CACHE_DIR", str(tmp_path))
     s = flight_setup(params)
-    sc = scenarios.make_scenario(name="hover-takeoff", duration_s=0.2)
+    sc = scenarios.make_scenario(name="hover-takeoff", duration_s=0.7)  # 71 ticks: three segments
     rec, _ = scenarios.fly(s, sc)
     ctrl = scenarios.paper_controller(s)
     traced = scenarios._compiled[(False, False)](scenarios.flight_plant(s, sc, paired_wings=True), ctrl, *scenarios._start(s),
                                                 scenarios.flight_inputs(s, sc), scenarios.impulse(sc)).numpy()
-    for a, b in zip(rec, traced):  # one program (the exported StableHLO is what jit compiles), one machine
+    for a, b in zip(rec, traced):
         if isinstance(a, np.ndarray):
-            assert np.array_equal(a, b)
+            # the exported segments, flown three times, against one traced rollout: two programs of the
+            # same ticks.  Measured to the bit here; another CPU may fuse the two differently, and a
+            # rounding difference grows less than 1e3-fold in 0.7 s of hover, hence 1e-12 of each scale
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * max(1.0, float(np.abs(b).max())))
     assert len(list((tmp_path / "exported").glob("*.pickle"))) == 1
     monkeypatch.setattr(cache, "source_fingerprint", lambda: "edited")
     scenarios.fly(s, sc)
@@ -83,7 +86,7 @@ def test_an_exported_flight_flies_bitwise_like_the_traced_one(params, monkeypatc
 
 
 def test_exported_batches_fly_bitwise_like_traced_ones(params, monkeypatch, tmp_path):
-    """A batch of flights kept in the cache (jax.export) gives jit's numbers to the last bit, and
+    """A batch of flights kept in the cache (jax.export) flies one traced rollout's flights, and
     fly_batches' fixed-size batches (the last one padded) give each flight of its own batch, in order."""
     import numpy as np
 
@@ -102,9 +105,12 @@ def test_exported_batches_fly_bitwise_like_traced_ones(params, monkeypatch, tmp_
         None).numpy()
     last = scenarios.fly_batch(s, [flights[2], flights[0]], split=False)
     whole = scenarios.fly_batches(s, flights, 2)
-    for a, b, c, d in zip(rec, traced, last, whole):  # one batch program, each flight in the same lane: to the bit
+    for a, b, c, d in zip(rec, traced, last, whole):
         if isinstance(a, np.ndarray):
-            assert np.array_equal(a, b) and np.array_equal(d, np.concatenate([a, c[:1]]))
+            # segments against one traced rollout: two programs (see above); fly_batches against
+            # fly_batch: one batch program, each flight in the same lane, to the bit
+            np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-12 * max(1.0, float(np.abs(b).max())))
+            assert np.array_equal(d, np.concatenate([a, c[:1]]))
     assert not np.array_equal(whole.position[0], whole.position[1])  # the seeds differ: the flights do
 
 

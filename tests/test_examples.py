@@ -10,6 +10,7 @@ import pytest
 EXAMPLES = Path(__file__).parent.parent / "examples"
 EXPECT = {  # a line each example must print: what it shows
     "forces.py": "d lift / d k_rot",
+    "fly_in_pieces.py": "the pieces fly the rollout's flight: True",
     "fly_target_seek.py": "arrived at",
     "batch_flights.py": "distance from the target after 4 s",
     "pd_controller.py": "crashed: False",

@@ -256,14 +256,35 @@ def test_the_shipped_trim_is_what_the_code_solves(params, monkeypatch, tmp_path)
 
 
 def test_a_flight_is_the_start_of_a_longer_one(setup):
-    """rollout flies its ticks in chunks (plant.TICKS_PER_CHUNK), the last one padded: where the
-    chunks end changes no record, and the extra ticks leave none behind."""
-    short, _ = S.fly(setup, S.make_scenario(name="target-seek", duration_s=0.1))  # 11 ticks
-    long, _ = S.fly(setup, S.make_scenario(name="target-seek", duration_s=0.16))  # 17 ticks
-    assert short.position.shape[0] == 11 and long.position.shape[0] == 17
+    """fly flies its ticks in segments (scenarios.SEGMENT_TICKS), each a scan of chunks
+    (plant.TICKS_PER_CHUNK), the last ones padded: where segments and chunks end changes no record, and
+    the extra ticks leave none behind."""
+    short, _ = S.fly(setup, S.make_scenario(name="target-seek", duration_s=0.1))  # 11 ticks: one segment
+    long, _ = S.fly(setup, S.make_scenario(name="target-seek", duration_s=0.4))  # 41 ticks: two
+    assert short.position.shape[0] == 11 and long.position.shape[0] == 41
+    assert S.SEGMENT_TICKS < 41 and S.SEGMENT_TICKS % 8 == 0
     for a, b in zip(short, long):
         if a is not None and not isinstance(a, dict):
-            np.testing.assert_array_equal(a, b[:11])  # the same chunk program, run 2 or 3 times: to the bit
+            np.testing.assert_array_equal(a, b[:11])  # the same segment program, run once or twice: to the bit
+
+
+def test_advance_flies_whole_chunks_from_a_state_with_its_sensors_and_batches_one_length(setup):
+    """What advance and fly_batch refuse, each in one line naming the argument."""
+    from wingbeat.errors import InputError
+
+    plant = S.flight_plant(setup, S.make_scenario(name="hover-takeoff"))
+    ctrl = S.paper_controller(setup)
+    start = P.flight_state(ctrl, *S._start(setup), jnp.zeros(3))
+    inputs = S.flight_inputs(setup, S.make_scenario(name="hover-takeoff", duration_s=0.1))  # 11 ticks
+    with pytest.raises(InputError, match="inputs: advance flies whole chunks of 8 ticks, got 11"):
+        P.advance(plant, ctrl, start, 0.0, inputs)
+    delayed = plant.with_sensors(latency_s=0.02)
+    eight = P.Inputs(*(a[:8] for a in inputs))
+    with pytest.raises(InputError, match="with_sensors"):
+        P.advance(delayed, ctrl, start, 0.0, eight)
+    assert P.with_sensors(delayed, start).sensor.history.shape == (4, 6)  # 2 ticks late: this one and 3 before
+    with pytest.raises(InputError, match="duration_s: the flights of one batch need the same duration"):
+        S.fly_batch(setup, [S.make_scenario(name="hover-takeoff", duration_s=d) for d in (0.1, 0.2)])
 
 
 def test_batched_flights_equal_single_flights(setup):

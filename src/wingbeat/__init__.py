@@ -22,7 +22,7 @@ _EXPORTS = {  # public name: the module it lives in
     "cycle_average": "api", "fly": "api", "Flight": "api", "scenario": "api", "hover": "api", "inputs": "api",
     "get_controller": "api", "flight_setup": "api", "flight_wind": "api", "damping": "api",
     "wind_field": "physics.wind", "WindField": "physics.wind", "wind_at": "physics.wind",
-    "rollout": "sim.plant", "flight_state": "sim.plant", "tick": "sim.plant", "Plant": "sim.plant",
+    "rollout": "sim.plant", "advance": "sim.plant", "with_sensors": "sim.plant", "flight_state": "sim.plant", "tick": "sim.plant", "Plant": "sim.plant",
     "Limits": "sim.plant", "Inputs": "sim.plant", "Impulse": "sim.plant", "NO_IMPULSE": "sim.plant",
     "Record": "sim.plant", "FlightState": "sim.plant", "clip_command": "sim.plant",
     "Measurement": "control.protocol", "Reference": "control.protocol",

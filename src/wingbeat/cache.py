@@ -98,18 +98,22 @@ def use_compilation_cache() -> None:
     _compile_cache_on = True
 
 
-_exported: dict = {}  # entry name -> (jax.export.Exported, output tree), loaded in this process
+_exported: dict = {}  # (cache folder, entry name) -> the exported computation as a jitted function, loaded in this process
+_entries: dict = {}   # (name, argument tree and types, source, folder) -> entry name: hashed once per process
 
 
-def exported_call(name: str, fn, jitted, args: tuple):
-    """``jitted(*args)`` (``jitted`` is ``jax.jit(fn)``), without tracing ``fn`` again in a later process.
+def exported(name: str, fn, jitted, args: tuple):
+    """A function that gives ``jitted(*a)`` (``jitted`` is ``jax.jit(fn)``) for arguments ``a`` of the
+    structure, types and shapes of ``args``, without tracing ``fn`` again in a later process.
 
     Tracing a flight (thousands of small operations) takes longer than running it.  The first call
     exports the traced computation (``jax.export``) into ``<cache folder>/exported``, keyed by a hash
     of the arguments' structure, types and shapes, the package's source, and the JAX version and
     backend; later processes deserialize it, and JAX's compilation cache supplies the executable.
-    The same computation, compiled the same way: the numbers are the same to the last bit.
-    ``fn`` must depend on the package's own code only (no plug-ins: their source is not hashed).
+    The same computation, compiled the same way: the numbers are the same to the last bit.  The
+    function is jitted, so that a call costs what one of ``jitted`` does (a flight flown in segments
+    calls it often: scenarios.SEGMENT_TICKS).  ``fn`` must depend on the package's own code only (no
+    plug-ins: their source is not hashed).  With no cache folder it is ``jitted``.
     """
     import jax
     import numpy as np
@@ -117,21 +121,37 @@ def exported_call(name: str, fn, jitted, args: tuple):
 
     root = folder()
     if root is None:
-        return jitted(*args)
+        return jitted
     leaves, tree = jax.tree_util.tree_flatten(args)
-    types = [(type(x).__name__, np.shape(x), np.dtype(x.dtype if hasattr(x, "dtype") else np.result_type(x)).name)
-             for x in leaves]
-    entry = key("exported", name, str(tree), types, jax.__version__, jax.default_backend())  # the source too
-    if entry not in _exported:
+    types = tuple((type(x).__name__, np.shape(x), np.dtype(x.dtype if hasattr(x, "dtype") else np.result_type(x)).name)
+                  for x in leaves)
+    seen = (name, tree, types, source_fingerprint(), str(root))
+    entry = _entries.get(seen)
+    if entry is None:
+        entry = _entries[seen] = key("exported", name, str(tree), [list(t) for t in types], jax.__version__,
+                                     jax.default_backend())  # the source too
+    if (root, entry) not in _exported:  # a process whose cache folder changed fills the new one too
         path = root / "exported" / f"{entry}.pickle"
         try:
             blob, out_tree = pickle.loads(path.read_bytes())
-            _exported[entry] = (export.deserialize(bytearray(blob)), out_tree)
+            exp = export.deserialize(bytearray(blob))
         except Exception:  # missing, unreadable or of another layout: export again
-            _exported[entry] = _export(fn, tree, leaves)
-            _store_bytes(path, pickle.dumps((_exported[entry][0].serialize(), _exported[entry][1])))
-    exp, out_tree = _exported[entry]
-    return jax.tree_util.tree_unflatten(out_tree, exp.call(*leaves))
+            exp, out_tree = _export(fn, tree, leaves)
+            _store_bytes(path, pickle.dumps((exp.serialize(), out_tree)))
+
+        def call(*a, exp=exp, out_tree=out_tree):
+            return jax.tree_util.tree_unflatten(out_tree, exp.call(*jax.tree_util.tree_leaves(a)))
+
+        # every argument and result on the one device, stated: an argument that a jitted call gave (the
+        # flight's state, segment after segment) would otherwise lower with its sharding, and compile again
+        one = jax.sharding.SingleDeviceSharding(jax.devices()[0])
+        _exported[root, entry] = jax.jit(call, in_shardings=one, out_shardings=one)
+    return _exported[root, entry]
+
+
+def exported_call(name: str, fn, jitted, args: tuple):
+    """``jitted(*args)`` through :func:`exported`: not traced again in a later process."""
+    return exported(name, fn, jitted, args)(*args)
 
 
 def _export(fn, tree, leaves):

@@ -336,24 +336,44 @@ def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
     it every intermediate of the unrolled substeps becomes a stored residual, which XLA compiles very
     slowly (minutes even for a 0.5 s flight).  The numbers agree with the unrolled ones to rounding.
     """
-    def body(flight, xs):
-        return tick(plant, controller, flight, *xs, impulse, checkpoint, wind)
-    if plant.has_sensor_state and initial.sensor is None:
-        initial = initial._replace(sensor=sensor_start(plant, initial.vehicle))
     n = inputs.pitch_ref.shape[0]
-    chunks = -(-n // TICKS_PER_CHUNK)
-    padded = chunks * TICKS_PER_CHUNK  # the last chunk's extra ticks are flown and their records dropped
+    padded = -(-n // TICKS_PER_CHUNK) * TICKS_PER_CHUNK  # the last chunk's extra ticks are flown, their records dropped
+    inputs = Inputs(*(jnp.concatenate([a, jnp.repeat(a[-1:], padded - n, axis=0)]) for a in inputs))
+    _, records = advance(plant, controller, with_sensors(plant, initial), 0.0, inputs, impulse, checkpoint, wind)
+    return jax.tree_util.tree_map(lambda a: a[:n], records)
 
-    def chunked(a):
-        a = jnp.concatenate([a, jnp.repeat(a[-1:], padded - a.shape[0], axis=0)])
-        return a.reshape(chunks, TICKS_PER_CHUNK, *a.shape[1:])
 
-    xs = jax.tree_util.tree_map(chunked, (jnp.arange(padded, dtype=float), inputs.target, inputs.pitch_ref,
-                                          inputs.noise))
-    _, records = lax.scan(lambda flight, x: lax.scan(body, flight, x), initial, xs)
-    return jax.tree_util.tree_map(lambda a: a.reshape(padded, *a.shape[2:])[:n], records)
+def with_sensors(plant: Plant, flight: FlightState) -> FlightState:
+    """``flight`` with the sensor state its plant needs (sensors that saw its vehicle for ever), if it has none."""
+    if plant.has_sensor_state and flight.sensor is None:
+        return flight._replace(sensor=sensor_start(plant, flight.vehicle))
+    return flight
+
+
+def advance(plant: Plant, controller, flight: FlightState, first_tick, inputs: Inputs, impulse: Impulse = NO_IMPULSE,
+            checkpoint: bool = False, wind: WindField | None = None) -> tuple[FlightState, Record]:
+    """Fly on from ``flight`` at control tick ``first_tick`` (its time ``first_tick * plant.dt``) for
+    ``len(inputs.pitch_ref)`` ticks, a multiple of ``TICKS_PER_CHUNK``: the state after them and one
+    Record per tick.  A flight flown in pieces, each starting where the last ended, is the same flight
+    as :func:`rollout`'s: a compiled piece serves every flight length (:func:`wingbeat.sim.scenarios.fly`).
+    ``flight`` must carry its sensor state if the plant has one (:func:`with_sensors`)."""
+    n = inputs.pitch_ref.shape[0]
+    if n % TICKS_PER_CHUNK:
+        raise InputError(f"inputs: advance flies whole chunks of {TICKS_PER_CHUNK} ticks, got {n}")
+    if plant.has_sensor_state and flight.sensor is None:
+        raise InputError("flight: this plant's sensors delay or hold; start the flight with with_sensors(plant, flight)")
+
+    def body(state, xs):
+        return tick(plant, controller, state, *xs, impulse, checkpoint, wind)
+
+    index = first_tick + jnp.arange(n, dtype=float)  # whole numbers: the same times as one long flight's
+    xs = jax.tree_util.tree_map(lambda a: a.reshape(n // TICKS_PER_CHUNK, TICKS_PER_CHUNK, *a.shape[1:]),
+                                (index, inputs.target, inputs.pitch_ref, inputs.noise))
+    final, records = lax.scan(lambda state, x: lax.scan(body, state, x), flight, xs)
+    return final, jax.tree_util.tree_map(lambda a: a.reshape(n, *a.shape[2:]), records)
 
 
 __all__ = ["Measurement", "Reference", "Limits", "Inputs", "Impulse", "NO_IMPULSE", "Plant", "FlightState",
-           "Record", "SensorState", "clip_command", "measure", "sense", "tick", "flight_state", "rollout", "CRASH_NONE", "CRASH_TILT",
+           "Record", "SensorState", "clip_command", "measure", "sense", "tick", "flight_state", "rollout", "advance",
+           "with_sensors", "CRASH_NONE", "CRASH_TILT",
            "CRASH_DIVERGED"]

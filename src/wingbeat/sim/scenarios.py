@@ -21,7 +21,7 @@ from ..control.mahjoubi2012 import Mahjoubi2012
 from ..errors import InputError
 from ..params import Params
 from ..physics.wind import low_altitude, wind_field
-from .plant import CRASH_TILT, Impulse, Inputs, Record, flight_state, rollout
+from .plant import CRASH_TILT, Impulse, Inputs, Record, advance, flight_state, rollout, with_sensors
 from .scenario_config import SCENARIOS, Scenario, make_scenario  # noqa: F401  (re-exported)
 from .trim import Setup, hover_command, initial_vehicle, plant, step_sizes
 
@@ -128,23 +128,84 @@ def _start(setup: Setup):
     return initial_vehicle(setup, (0.0, 0.0, 0.0)), hover_command(setup)
 
 
+# fly and fly_batch fly SEGMENT_TICKS control ticks per call of one compiled segment (plant.advance), each
+# starting where the last ended: one program serves every flight length of a vehicle and controller, and
+# the numbers are those of one long rollout.  Up to SEGMENT_TICKS - 1 extra ticks are flown at the end
+# and dropped.  Measured on 2 cores: a 3 s flight after a 6 s one compiles nothing (3 s before), a warm
+# 6 s flight 42 ms against 37 ms as one program (19 calls); the suite 703 -> 596 s.
+SEGMENT_TICKS = 32
+WIND_ROWS = 512  # a wind series is padded to a multiple of this many samples (held at its end), for the same reason
+
+
+def _begin(plant_, controller, vehicle, trim):
+    """The flight at tick 0: hovering at the origin, its sensors (if any) having seen it there for ever."""
+    return with_sensors(plant_, flight_state(controller, vehicle, trim, jnp.zeros(3)))
+
+
+def _segment(plant_, controller, flight, first_tick, inputs, impulse_, wind_=None):
+    return advance(plant_, controller, flight, first_tick, inputs, impulse_, wind=wind_)
+
+
+_segment_batch = jax.vmap(_segment, in_axes=(None, None, 0, None, 0, 0, 0))
+_segments = {(False, False): jax.jit(_segment), (True, False): jax.jit(_segment_batch),
+             (False, True): jax.jit(_segment, static_argnums=1), (True, True): jax.jit(_segment_batch, static_argnums=1)}
+_begins = {False: jax.jit(_begin), True: jax.jit(_begin, static_argnums=1)}
+
+
+def _padded_wind(wind_):
+    """The wind with its turbulence series held at its last sample up to a multiple of WIND_ROWS: the
+    same wind over the flight (the series outlasts it), and one shape for many flight lengths."""
+    if wind_ is None:
+        return None
+    rows = wind_.turbulence.shape[-2]
+    extra = -rows % WIND_ROWS
+    last = np.take(wind_.turbulence, [-1], axis=-2)
+    return wind_._replace(turbulence=np.concatenate([wind_.turbulence, np.repeat(last, extra, axis=-2)], axis=-2))
+
+
+def _flown(plant_, controller, vehicle, trim, inputs: Inputs, impulse_, wind_, batched: bool, sharding=None) -> Record:
+    """The flight (or batch: a leading flight axis) flown a segment at a time; its records (numpy)."""
+    leaves = jax.tree_util.tree_leaves(controller)
+    constant = not all(isinstance(x, (int, float, np.ndarray, np.generic, jax.Array)) for x in leaves)
+    segment, begin = _segments[(batched, constant)], _begins[constant]
+    exported = not constant and sharding is None and type(controller).__module__.startswith("wingbeat.")
+    axis = 1 if batched else 0
+    n = inputs.pitch_ref.shape[axis]
+    count = -(-n // SEGMENT_TICKS)
+    extra = count * SEGMENT_TICKS - n
+    inputs = Inputs(*(np.concatenate([a, np.repeat(np.take(a, [-1], axis=axis), extra, axis=axis)], axis=axis)
+                      for a in inputs))
+    wind_ = _padded_wind(wind_)
+    flight = begin(plant_, controller, vehicle, trim)
+    if batched:
+        flight = jax.tree_util.tree_map(lambda a: np.broadcast_to(a, (inputs.pitch_ref.shape[0], *np.shape(a))), flight)
+    put = (lambda x: x) if sharding is None else (lambda x: jax.device_put(x, sharding))  # noqa: E731
+    flight, impulse_, wind_ = put(flight), put(impulse_), put(wind_)
+    records, call = [], segment
+    for k in range(count):
+        window = (slice(None),) * axis + (slice(k * SEGMENT_TICKS, (k + 1) * SEGMENT_TICKS),)
+        args = (plant_, controller, flight, np.float64(k * SEGMENT_TICKS), put(Inputs(*(a[window] for a in inputs))),
+                impulse_, wind_)
+        if k == 0 and exported:  # a later process need not trace it again
+            call = cache.exported("flight-segment-batch" if batched else "flight-segment",
+                                  _segment_batch if batched else _segment, segment, args)
+        flight, rec = call(*args)
+        records.append(rec)  # on the device: the next segment is dispatched before this one is read
+    keep = (slice(None),) * axis + (slice(0, n),)
+    return jax.tree_util.tree_map(lambda *a: np.concatenate([np.asarray(x) for x in a], axis=axis)[keep], *records)
+
+
 def fly(setup: Setup, scenario: Scenario, controller=None) -> tuple[Record, float]:
     """One flight (compiled), by default under the paper's controller: its records (numpy) and wall time."""
     controller = paper_controller(setup) if controller is None else controller
     begin = time.perf_counter()
-    args = (flight_plant(setup, scenario, paired_wings=True), controller, *_start(setup), flight_inputs(setup, scenario),
-            impulse(scenario), wind(setup, scenario))
-    flight = _compiled_flight(controller, False)
-    if flight is _compiled[(False, False)] and type(controller).__module__.startswith("wingbeat."):
-        rec = cache.exported_call("flight", _fly, flight, args)  # a later process need not trace it again
-    else:
-        rec = flight(*args)
-    rec = rec.numpy()
+    rec = _flown(flight_plant(setup, scenario, paired_wings=True), controller, *_start(setup),
+                 flight_inputs(setup, scenario), impulse(scenario), wind(setup, scenario), batched=False)
     return rec, time.perf_counter() - begin
 
 
 def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, controller=None) -> Record:
-    """Many flights of one length and kind in one vmap call; records get a leading flight axis.
+    """Many flights of one length and kind in one vmapped program; records get a leading flight axis.
 
     With several JAX devices (on CPU: ``XLA_FLAGS=--xla_force_host_platform_device_count=N``) and
     ``split``, the flights are divided among them when their number divides evenly.  A flight's
@@ -158,26 +219,24 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
     plants = {(p.latency_ticks, p.hold_ticks, p.latency_fraction): p for p in (flight_plant(setup, sc) for sc in scenarios)}
     if len(plants) > 1:
         raise InputError("latency_s, sensor_rate_hz: the flights of one batch need the same sensor latency and rate")
+    if len({ticks(setup, sc) for sc in scenarios}) > 1:
+        raise InputError("duration_s: the flights of one batch need the same duration")
     winds = None
     if any(sc.has_wind for sc in scenarios):
         calm = wind_field(duration=scenarios[0].duration_s, dt=setup.controller.dt)  # beside windy flights
         winds = stack([wind(setup, sc) if sc.has_wind else calm for sc in scenarios])
-    args = (stack([flight_inputs(setup, sc) for sc in scenarios]), stack([impulse(sc) for sc in scenarios]), winds)
-    args = (next(iter(plants.values())), controller, *_start(setup), *args)
     devices = jax.devices()
-    flight = _compiled_flight(controller, True)
+    sharding = None
     if split and len(devices) > 1 and n % len(devices) == 0:
         sharding = NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights"))
-        return flight(*args[:4], *jax.device_put(args[4:], sharding)).numpy()
-    if flight is _compiled[(True, False)] and type(controller).__module__.startswith("wingbeat."):
-        return cache.exported_call("flight-batch", _fly_batch, flight, args).numpy()  # not traced again later
-    return flight(*args).numpy()
+    return _flown(next(iter(plants.values())), controller, *_start(setup), stack([flight_inputs(setup, sc) for sc in scenarios]),
+                  stack([impulse(sc) for sc in scenarios]), winds, batched=True, sharding=sharding)
 
 
 def fly_batches(setup: Setup, scenarios: list[Scenario], size: int, controller=None) -> Record:
     """:func:`fly_batch` in batches of ``size`` flights (the last one padded with repeats of the first
-    flights): one compiled shape for any number of flights, shared with every other batch of that size,
-    length and kind (the noise study's chunks, for one)."""
+    flights): one compiled shape for any number of flights, shared with every other batch of that size
+    and kind, of any length (the noise study's chunks, for one)."""
     records = []
     for first in range(0, len(scenarios), size):
         part = scenarios[first:first + size]
