@@ -516,6 +516,14 @@ def bench_envs(n_vector=1024, steps=200):
     print(f"  one Gymnasium env (gymnasium.make)   {single:10,.0f} steps/s  ({single / 100:.0f} x real time)")
     print(f"  {n_vector} envs, functional vector_step {vector:10,.0f} steps/s")
     print(f"  baseline: one compiled flight, no env {ticks:10,.0f} ticks/s")
+    # issue 24's goal, and why it is not reached: each step resolves the stroke (RK4 wing steps of both
+    # wings), so its cost is that of the wing evaluations, a cost measured in isolation at 29 ns each
+    evaluations = s.steps_per_tick * s.substeps * 4 * 2  # body steps x wing steps x RK4 stages x wings
+    per_core_ns = 2 * 1e9 / (vector * evaluations)  # this machine's 2 cores
+    print(f"  goal 100,000 steps/s with {n_vector} envs: {_met(vector >= 100_000)} ({vector / 100_000:.0%} of it).  Why: a step is "
+          f"{evaluations} wing-pitch evaluations (both wings' RK4 at {s.controller.dt / s.steps_per_tick / s.substeps * 1e6:.0f} us), "
+          f"{per_core_ns:.0f} ns of a core each here; 100,000 steps/s needs "
+          f"{2 * 1e9 / (100_000 * evaluations):.0f} ns, against 29 ns for the force evaluation alone")
     print("  reference (not run here): RotorPy's batched quadrotor env, about 27,000 steps/s on one thread (DESIGN.md)")
     bench_sb3()
 

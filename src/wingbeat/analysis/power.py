@@ -313,8 +313,34 @@ def flight_samples(setup, params: Params, rec, scenario=None, added_mass: bool =
     if shaped:
         fields += ["amplitude", "split", "command_amplitude", "command_split"]
     records = {f: np.asarray(getattr(rec, f)) for f in fields}
-    out = jax.jit(jax.vmap(tick))(np.arange(len(rec.crash), dtype=float), records)
+    # the compiled samples of this vehicle, kept for its next flight: tracing them again costs 2-3 s and
+    # reading the executable back 1-1.5 s (the TI-against-SC report samples 9 flights of 3 vehicles).
+    # A flight in wind or with an impulse has them compiled in: it compiles its own.
+    memo = None if (wind is not None or scenario is not None) else _memo_key(setup, params, added_mass, shaped)
+    samples = _compiled_samples.get(memo) if memo is not None else None
+    if samples is None:
+        samples = jax.jit(jax.vmap(tick))
+        if memo is not None:
+            _compiled_samples[memo] = samples
+    out = samples(np.arange(len(rec.crash), dtype=float), records)
     return Samples(*(np.asarray(a) for a in out))
+
+
+_compiled_samples: dict = {}  # _memo_key -> flight_samples' jitted function, in this process
+
+
+def _memo_key(setup, params: Params, added_mass: bool, shaped: bool) -> str:
+    """Everything flight_samples' compiled function holds as constants: the vehicle model's values, the
+    steps, the joint and the arms (the parameters), and whether the stroke shape is recorded."""
+    import hashlib
+
+    digest = hashlib.sha256(params.model_dump_json().encode())
+    leaves, tree = jax.tree_util.tree_flatten((setup.vehicle, setup.controller.dt, setup.steps_per_tick, setup.substeps))
+    digest.update(f"{tree}|{added_mass}|{shaped}".encode())
+    for leaf in leaves:
+        a = np.asarray(leaf)
+        digest.update(f"{a.dtype}{a.shape}".encode() + a.tobytes())
+    return digest.hexdigest()
 
 
 def f95(signal, dt: float, fraction: float = 0.95) -> float:
