@@ -11,11 +11,12 @@ import pytest
 
 from wingbeat.cli import main
 
-# 48 chunks of 2 short flights (compiled as test_study's are): cheap, yet a Ctrl-C sent when the
-# first chunk appears finds most of them still to do
+# 120 chunks of 2 short flights (compiled as test_study's are): cheap, yet a Ctrl-C sent when the
+# first chunk appears finds most of them still to do.  With 48, a run on a machine loaded by the other
+# xdist worker once finished them all before the test's own process got to send the signal
 ARGS = ["study", "noise", "--scenario", "hover-takeoff", "--noise-pos", "0,1,2", "--noise-ang", "0.5",
-        "--runs", "32", "--seed", "4", "--duration", "1.0", "--chunk-size", "2"]
-CHUNKS = 48
+        "--runs", "80", "--seed", "4", "--duration", "1.0", "--chunk-size", "2"]
+CHUNKS = 120
 
 
 @pytest.fixture(scope="module")

@@ -132,7 +132,7 @@ def _start(setup: Setup):
 # starting where the last ended: one program serves every flight length of a vehicle and controller, and
 # the numbers are those of one long rollout.  Up to SEGMENT_TICKS - 1 extra ticks are flown at the end
 # and dropped.  Measured on 2 cores: a 3 s flight after a 6 s one compiles nothing (3 s before), a warm
-# 6 s flight 42 ms against 37 ms as one program (19 calls); the suite 703 -> 596 s.
+# 6 s flight 42 ms against 37 ms as one program (19 calls); the suite 843 -> 795 s (a same-hour pair).
 SEGMENT_TICKS = 32
 WIND_ROWS = 512  # a wind series is padded to a multiple of this many samples (held at its end), for the same reason
 
