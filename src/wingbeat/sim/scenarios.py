@@ -119,9 +119,13 @@ _compiled = {  # (batched, controller is a constant): the compiled flight
 def _compiled_flight(controller, batched: bool):
     """A controller that is a pytree of numbers (its gains) is traced: new gains, no new compilation.
     Any other object (a plain class) is compiled in as a constant."""
+    return _compiled[(batched, _constant(controller))]
+
+
+def _constant(controller) -> bool:
+    """Whether the controller is compiled in as a constant (a plain object), not traced (a pytree of numbers)."""
     leaves = jax.tree_util.tree_leaves(controller)
-    constant = not all(isinstance(x, (int, float, np.ndarray, np.generic, jax.Array)) for x in leaves)
-    return _compiled[(batched, constant)]
+    return not all(isinstance(x, (int, float, np.ndarray, np.generic, jax.Array)) for x in leaves)
 
 
 def _start(setup: Setup):
@@ -165,8 +169,7 @@ def _padded_wind(wind_):
 
 def _flown(plant_, controller, vehicle, trim, inputs: Inputs, impulse_, wind_, batched: bool, sharding=None) -> Record:
     """The flight (or batch: a leading flight axis) flown a segment at a time; its records (numpy)."""
-    leaves = jax.tree_util.tree_leaves(controller)
-    constant = not all(isinstance(x, (int, float, np.ndarray, np.generic, jax.Array)) for x in leaves)
+    constant = _constant(controller)
     segment, begin = _segments[(batched, constant)], _begins[constant]
     exported = not constant and sharding is None and type(controller).__module__.startswith("wingbeat.")
     axis = 1 if batched else 0
