@@ -531,7 +531,8 @@ def bench_envs(n_vector=1024, steps=200):
 def bench_sb3(n=64, steps=100):
     """The Stable-Baselines3 adapter (wingbeat.sb3_vec_env): steps/s of its step_async/step_wait with n
     envs, against the functional vector_step with the same n (what the adapter adds: the numpy
-    round trip and SB3's infos), and PPO's collection + update rate with the adapter."""
+    round trip and SB3's infos), and PPO's rate with the adapter: collecting its rollouts (issue 24's
+    goal: 10,000 steps/s), and collecting and updating together."""
     try:
         import stable_baselines3  # noqa: F401
     except ImportError:
@@ -567,15 +568,33 @@ def bench_sb3(n=64, steps=100):
             venv.step(actions)
 
     adapter = steps * n / best_of(run_adapter, repeats=2)
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class RolloutClock(BaseCallback):
+        """The seconds PPO spends collecting its rollouts (policy, env steps, advantages), not updating."""
+        seconds = 0.0
+
+        def _on_rollout_start(self):
+            self.started = time.perf_counter()
+
+        def _on_rollout_end(self):
+            self.seconds += time.perf_counter() - self.started
+
+        def _on_step(self):
+            return True
+
     torch.set_num_threads(1)
     model = PPO("MlpPolicy", venv, n_steps=64, batch_size=512, n_epochs=10, seed=0)
     model.learn(total_timesteps=n * 64)  # compiled, warmed
+    clock = RolloutClock()
     t = time.perf_counter()
-    model.learn(total_timesteps=4 * n * 64, reset_num_timesteps=False)
+    model.learn(total_timesteps=4 * n * 64, reset_num_timesteps=False, callback=clock)
     ppo = 4 * n * 64 / (time.perf_counter() - t)
+    collect = 4 * n * 64 / clock.seconds
     print(f"  {n} envs, functional vector_step     {base:10,.0f} steps/s")
     print(f"  {n} envs, SB3 adapter step           {adapter:10,.0f} steps/s  ({adapter / base:.0%} of the functional; "
           f"goal >= 10,000: {_met(adapter >= 10_000)})")
+    print(f"  {n} envs, SB3 PPO rollouts           {collect:10,.0f} steps/s  (goal >= 10,000: {_met(collect >= 10_000)})")
     print(f"  {n} envs, SB3 PPO learn (collect + update, 10 epochs) {ppo:,.0f} steps/s")
 
 

@@ -26,8 +26,12 @@ SETTINGS = dict(n_steps=256, batch_size=512, n_epochs=10, learning_rate=3e-4, ga
                 clip_range=0.2, ent_coef=0.0, policy_kwargs=dict(net_arch=[64, 64], log_std_init=-1.0))
 
 
-# TargetSeek-v0 as documented (docs/rl.md): targets within 0.5 m, reaching them weighted over holding still
-TARGET_SEEK = dict(target_range_m=0.5, reward={"distance": 0.8, "velocity": 0.1, "rates": 0.05, "effort": 0.05})
+# the reward both tasks train on (docs/rl.md): weighted towards the distance, so that an episode ends on
+# its mark (Hover-v0's default reward gives half its weight to holding still anywhere)
+DISTANCE_WEIGHTED = {"distance": 0.8, "velocity": 0.1, "rates": 0.05, "effort": 0.05}
+HOVER = dict(reward=DISTANCE_WEIGHTED)
+# TargetSeek-v0 as documented: targets within 0.5 m
+TARGET_SEEK = dict(target_range_m=0.5, reward=DISTANCE_WEIGHTED)
 
 
 def evaluate(env, policy, seeds):
@@ -56,8 +60,7 @@ def main():
     args = p.parse_args()
     torch.set_num_threads(1)  # the MLP is small: more threads only contend with JAX's
     env_kw = {"residual": True} if args.residual else {}  # the documented row: direct, on the trim
-    if args.task == "target-seek":
-        env_kw.update(TARGET_SEEK)
+    env_kw.update(TARGET_SEEK if args.task == "target-seek" else HOVER)
     venv = wingbeat.sb3_vec_env(args.envs, args.task, seed=args.seed, **env_kw)
     settings = {**SETTINGS, "gamma": args.gamma,
                 "policy_kwargs": {**SETTINGS["policy_kwargs"], "log_std_init": args.log_std}}
