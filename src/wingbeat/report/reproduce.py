@@ -15,7 +15,7 @@ from ..analysis.forcemap import force_map, lift_optimum, point_forces, stroke_hi
 from ..figures.plots import forcemap_figures, stroke_figure
 from ..params import load_params, with_overrides
 from ..results import write_netcdf, write_text
-from ..sim.scenarios import make_scenario
+from ..sim.scenarios import BATCH, make_scenario
 from ..sim.trim import flight_setup
 from ..studies.sensitivity import make_config as sensitivity_config, run_sensitivity
 from ..studies.study import make_config, run_study
@@ -204,7 +204,7 @@ def flight_section(out: Path, noise: dict, log=print) -> str:
 
 NOISE_STUDY = dict(kind="noise", scenario="target-seek", runs=100, seed=2012, duration_s=6.0,
                    noise_pos_mm=(0.0, 1.0, 2.0, 4.0), noise_ang_deg=(0.0, 0.5, 1.0, 2.0),
-                   chunk_size=authority_report.BATCH)
+                   chunk_size=BATCH)  # the width the report's other batches fly at: one program
 PAPER_NOISE = (2.0, 1.0)  # Section 7.4: 2 mm and 1 deg
 
 

@@ -236,7 +236,17 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
                   stack([impulse(sc) for sc in scenarios]), winds, batched=True, sharding=sharding)
 
 
-def fly_batches(setup: Setup, scenarios: list[Scenario], size: int, controller=None) -> Record:
+# The batch width the report and the noise study fly at (fly_batches): a batch program is compiled once
+# per width, so every batch of one controller and vehicle in a process, and in the processes that share
+# its cache, shares one.  Measured (2 cores, 10 s flights, wingbeat-physical): each width compiles for
+# 10-12 s, while 3, 24 and 64 flights run in 0.5, 1.0 and 1.9 s; 64 flights of 6 s (paper's wings) run at
+# 9 ms a flight, 256 at 8.  The paper controller's flights came out the same to the bit at every width
+# tried here; full-authority and split-cycle's (matrix products) within 1e-10 relative.  `make reproduce`
+# cold: 474 -> 451 s (a same-hour pair), its report the same.
+BATCH = 64
+
+
+def fly_batches(setup: Setup, scenarios: list[Scenario], size: int = BATCH, controller=None) -> Record:
     """:func:`fly_batch` in batches of ``size`` flights (the last one padded with repeats of the first
     flights): one compiled shape for any number of flights, shared with every other batch of that size
     and kind, of any length (the noise study's chunks, for one)."""
