@@ -286,10 +286,11 @@ def _noise_and_flights(out: Path, log=print) -> tuple[str, str]:
     return noise, flight_section(out, at_paper, log)
 
 
-# The report's parts, longest first (so that parallel workers finish together): name, function of (out, log)
-PARTS = (("physical", physical_report.section), ("ti_sc", comparison.section), ("authority", authority_report.section), ("moving_air", wind_report.section),
-         (("noise", "flights"), _noise_and_flights), (("profile", "loo"), _calibration),
-         ("sensitivity", sensitivity_section), ("model_form", model_form.section), ("table", _figures_and_section4))
+# The report's parts, longest first (so that parallel workers finish together), by their cold times on 2
+# cores (the log's "part" lines: 278, 168, 91, 87, 76, 76, 37, 18 and 17 s): name, function of (out, log)
+PARTS = (("physical", physical_report.section), ("ti_sc", comparison.section), ("authority", authority_report.section),
+         ("model_form", model_form.section), ("moving_air", wind_report.section), (("profile", "loo"), _calibration),
+         (("noise", "flights"), _noise_and_flights), ("sensitivity", sensitivity_section), ("table", _figures_and_section4))
 
 
 def _log_stderr(message: str) -> None:
