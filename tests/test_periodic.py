@@ -15,6 +15,7 @@ import wingbeat
 from wingbeat.control import periodic as pc
 from wingbeat.control.full_authority import directions, hover_roll, seek_scores
 from wingbeat.errors import InputError
+from wingbeat.params import with_overrides
 from wingbeat.sim.scenario_config import make_scenario
 from wingbeat.sim.scenarios import fly_batch
 
@@ -115,6 +116,26 @@ def test_a_rolled_start_levels_within_a_second(physical):
     t = np.arange(len(rec.crash)) * DT
     assert np.degrees(np.abs(rec.angles[t >= 1.0, 0])).max() < 0.5
     assert not rec.crash.any()
+
+
+def test_a_later_design_reads_its_tick_maps_from_the_cache(physical, monkeypatch, tmp_path):
+    params, d = physical
+    setup = wingbeat.flight_setup(params)  # before the cache moves: the trim is kept in this process
+    monkeypatch.setenv("WINGBEAT_CACHE_DIR", str(tmp_path))
+    monkeypatch.setattr(pc, "tick_maps", lambda s: d.maps)  # the first process: it linearises (here: the fixture's maps)
+    pc.stored_tick_maps(params, "tunable-impedance", setup)
+
+    def again(s):
+        raise AssertionError("linearised again")
+
+    monkeypatch.setattr(pc, "tick_maps", again)
+    later = pc.design(params)  # a later process: the maps come from the cache
+    for a, b in zip(later.maps[:4], d.maps[:4]):
+        np.testing.assert_array_equal(a, b)  # JSON keeps every float64 (a file read back, not recomputed)
+    # the same maps in, the same design: one program (numpy's Riccati recursion), one machine
+    np.testing.assert_array_equal(later.gains.K, d.gains.K)
+    with pytest.raises(AssertionError, match="linearised again"):  # another vehicle is another entry
+        pc.stored_tick_maps(with_overrides(params, body={"m_body": 1.01 * params.body.m_body}), "tunable-impedance", setup)
 
 
 @pytest.mark.parametrize("sets", [["body.m_body=3.192e-3"], ["body.length=0.12"], ["wing.R_W=0.088"]],

@@ -440,7 +440,8 @@ def design(
     p = _params(preset, config, set_)
     report, _, _ = design_report(p, fraction if place else None, log=lambda line: typer.echo(line, err=True))
     report["fly_with"] = (f"wingbeat fly target-seek --preset {preset} " + "".join(f"--set {x} " for x in (set_ or []))
-                          + f"--set stroke.phi_0_deg={report['placement']['amplitude_deg']:.6g} --controller periodic")
+                          # the amplitude in full: the flight flies the vehicle designed here, and reuses its cached trim and design
+                          + f"--set stroke.phi_0_deg={report['placement']['amplitude_deg']!r} --controller periodic")
     _report(out, "design.json", report, "placement.png", lambda path: placement_figure(report, path),
             report if as_json else None, report_text(report))
     if tradeoff:

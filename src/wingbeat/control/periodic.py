@@ -160,6 +160,20 @@ def tick_maps(setup) -> TickMaps:
                     tuple(floquet.input_states(setup)))
 
 
+def stored_tick_maps(params: Params, scheme: str, setup) -> TickMaps:
+    """:func:`tick_maps`, kept in the cache (keyed by the parameters, the scheme and the source): a later
+    process designing the same vehicle (``wingbeat fly --controller periodic`` after ``wingbeat design``)
+    does not linearise it again.  JSON keeps every float64 exactly, so the design is the same to the bit."""
+    name = cache.key("tick-maps", params.model_dump(mode="json"), scheme)
+    stored = cache.load("periodic", name)
+    if stored is not None:
+        return TickMaps(*(np.asarray(stored[f], float) for f in ("orbit", "A", "B", "u")), stored["dt"], tuple(stored["inputs"]))
+    maps = tick_maps(setup)
+    cache.store("periodic", name, {"orbit": maps.orbit.tolist(), "A": maps.A.tolist(), "B": maps.B.tolist(),
+                                   "u": np.asarray(maps.u, float).tolist(), "dt": maps.dt, "inputs": list(maps.inputs)})
+    return maps
+
+
 class Gains(NamedTuple):
     K: np.ndarray   # (N, 5, 24) u - u* = -K_i (x - x*_i, position integrals)
     L: np.ndarray   # (N, 21, 6) the filter's gains
@@ -416,7 +430,7 @@ def design(params: Params, choices: PeriodicDesign | None = None, scheme: str = 
     begin = time.perf_counter()
     d = PeriodicDesign() if choices is None else choices
     setup = flight_setup(params, scheme)
-    maps = tick_maps(setup)
+    maps = stored_tick_maps(params, scheme, setup)
     lower, upper = box(params, scheme)
     gains = design_gains(maps, lower, upper, d)
     if gains.multipliers[0] >= 1.0 or gains.filter_multipliers[0] >= 1.0:
@@ -579,4 +593,4 @@ def periodic_split_cycle(params: Params, choices: PeriodicDesign | None = None) 
 
 __all__ = ["periodic_split_cycle", "PeriodicDesign", "Periodic", "Design", "Placement", "place_trim", "design_report", "report_text",
            "placement_figure", "PLACEMENT_FRACTION", "placement_tradeoff", "tradeoff_figure", "TickMaps", "Gains", "design", "periodic", "tick_maps",
-           "design_gains", "periodic_lqr", "periodic_kalman", "cycle_multipliers", "prioritised_clip", "box"]
+           "stored_tick_maps", "design_gains", "periodic_lqr", "periodic_kalman", "cycle_multipliers", "prioritised_clip", "box"]
