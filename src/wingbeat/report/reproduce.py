@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import os
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -325,10 +326,22 @@ def _part(name, function, out: Path):
     return _timed(name, function, out, _log_stderr)
 
 
+def _exit_with_parent(parent: int) -> None:
+    """A worker's watch (its initializer): it ends itself once the process that started it is gone.
+    Ctrl-C reaches the whole process group, but SIGTERM or SIGKILL only the parent, whose workers would
+    otherwise compute on for minutes."""
+    import threading
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(0.5)
+        os._exit(1)
+
+    threading.Thread(target=watch, daemon=True).start()
+
+
 def default_jobs() -> int:
     """Worker processes for :func:`run`: one per CPU core, at most 2 (each part is single-threaded)."""
-    import os
-
     return max(1, min(2, len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count() or 1))
 
 
@@ -347,7 +360,8 @@ def run(out: Path, log=print, jobs: int = 1) -> Path:
         from concurrent.futures import ProcessPoolExecutor
 
         log(f"computing the report's {len(PARTS)} parts in {jobs} worker processes")
-        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn")) as pool:
+        with ProcessPoolExecutor(jobs, mp_context=multiprocessing.get_context("spawn"), initializer=_exit_with_parent,
+                                 initargs=(os.getpid(),)) as pool:
             results = [f.result() for f in [pool.submit(_part, name, function, out) for name, function in PARTS]]
     parts = {}
     for (name, _), result in zip(PARTS, results):
