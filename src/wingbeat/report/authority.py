@@ -19,7 +19,7 @@ from ..control.full_authority import directions, hover_roll, roll_scores, seek_s
 from ..params import Params, load_params
 from ..results import write_json
 from ..sim.scenario_config import make_scenario, IMPULSE_FORCE, IMPULSE_TORQUE
-from ..sim.scenarios import BATCH, fly, paper_controller, fly_batches
+from ..sim.scenarios import fly, paper_controller, fly_batches
 from ..sim.trim import flight_setup
 
 VALIDATION_FLIGHTS = ("hover-takeoff", "pitch-tracking", "target-seek", "perturbation")
@@ -68,7 +68,7 @@ def acceptance(params: Params, controller, log=print) -> dict:
     log("  26 directions at 1.2 m and the (1, 1, 1) seek")
     targets = np.vstack([directions(1.2), [1.0, 1.0, 1.0]])
     rec = fly_batches(s, [make_scenario(name="target-seek", target_m=tuple(x), duration_s=7.0) for x in targets],
-                      BATCH, controller=controller)
+                      controller=controller)
     sc = seek_scores(rec, targets, dt)
     t = np.arange(rec.position.shape[1]) * dt
     off = np.flatnonzero(np.abs(rec.position[26, :, 2] - 1.0) >= 0.01)
@@ -89,7 +89,7 @@ def acceptance(params: Params, controller, log=print) -> dict:
              for scale in NOISE_SCALES for i in range(NOISE_FLIGHTS)]
     log(f"  the Section 7.5 blow from 8 horizontal directions, torque once and twice, and noise: {NOISE_FLIGHTS} "
         f"seeded target seeks at each of {len(NOISE_SCALES)} levels")
-    rec = fly_batches(s, blows + noisy, BATCH, controller=controller)  # the same compiled batch
+    rec = fly_batches(s, blows + noisy, controller=controller)  # the same compiled batch
     sc = seek_scores(rec.at(slice(0, len(blows))), np.zeros((len(blows), 3)), dt)
     out.update(blows_recovered=int((sc["arrival_s"] <= 4.0).sum()), blows=len(blows),
                latest_recovery_s=float(sc["arrival_s"].max()))

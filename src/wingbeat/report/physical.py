@@ -21,7 +21,7 @@ from ..control.protocol import scheme_of
 from ..params import load_params
 from ..results import write_json
 from ..sim.scenario_config import IMPULSE_TORQUE, make_scenario
-from ..sim.scenarios import BATCH, fly_batches
+from ..sim.scenarios import fly_batches
 from ..sim.trim import flight_setup
 from .ti_vs_sc import actuator_power
 
@@ -66,11 +66,11 @@ def fly_controller(params, name: str, controller=None, log=print) -> dict:
     n_noise = NOISE_FLIGHTS.get(name, 0)
     flights = _flights(params, max(n_noise, OTHER_NOISE_FLIGHTS))
     log(f"Physical flight: {name}, hover, seek, blow{f' and {n_noise} noisy seeks' if n_noise else ''} ({DURATION_S:g} s)")
-    rec = fly_batches(s, flights[:3 + n_noise], BATCH, controller=controller)  # one program for both batches
+    rec = fly_batches(s, flights[:3 + n_noise], controller=controller)  # one program for both batches
     if not n_noise and not rec.crash[1].any():
         n_noise = OTHER_NOISE_FLIGHTS
         log(f"Physical flight: {name}, {n_noise} noisy seeks")
-        noisy = fly_batches(s, flights[3:3 + n_noise], BATCH, controller=controller)
+        noisy = fly_batches(s, flights[3:3 + n_noise], controller=controller)
         rec = jax.tree_util.tree_map(lambda a, b: np.concatenate([a, b]), rec, noisy)
     flights = flights[:3 + n_noise]
     dt = s.controller.dt

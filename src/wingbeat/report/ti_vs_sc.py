@@ -33,7 +33,7 @@ from ..figures.plots import _save, stroke_map_figure
 from ..params import Params, load_params, with_overrides
 from ..results import write_json, write_netcdf
 from ..sim.scenario_config import make_scenario
-from ..sim.scenarios import BATCH, fly_batches, summarize
+from ..sim.scenarios import fly_batches, summarize
 from ..sim.trim import flight_setup
 from .authority import _wilson
 
@@ -123,7 +123,7 @@ def compare(params: Params, log=print) -> dict:
         flights = [make_scenario(name=m, **({} if seed < 0 else {"noise_pos_mm": NOISE[0], "noise_ang_deg": NOISE[1],
                                                                  "seed": seed}))
                    for m in MANOEUVRES for seed in range(-1, SEEDS)]
-        rec = fly_batches(s, flights, BATCH, controller=controller)  # the program authority's flights use too
+        rec = fly_batches(s, flights, controller=controller)  # the program authority's flights use too
         rows = {}
         for j, manoeuvre in enumerate(MANOEUVRES):
             first = j * (SEEDS + 1)

@@ -247,9 +247,9 @@ BATCH = 64
 
 
 def fly_batches(setup: Setup, scenarios: list[Scenario], size: int = BATCH, controller=None) -> Record:
-    """:func:`fly_batch` in batches of ``size`` flights (the last one padded with repeats of the first
-    flights): one compiled shape for any number of flights, shared with every other batch of that size
-    and kind, of any length (the noise study's chunks, for one)."""
+    """:func:`fly_batch` in batches of ``size`` flights (by default :data:`BATCH`; the last one padded with
+    repeats of the first flights): one compiled shape for any number of flights, shared with every other
+    batch of that size and kind, of any length (the noise study's chunks, for one)."""
     records = []
     for first in range(0, len(scenarios), size):
         part = scenarios[first:first + size]
