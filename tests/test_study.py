@@ -54,8 +54,8 @@ def test_a_killed_study_resumes_without_recomputing(tmp_path):
             "--runs", "4", "--seed", "3", "--duration", "1.0", "--chunk-size", "2"]
     cmd = [sys.executable, "-m", "wingbeat", *args]
     killed = tmp_path / "killed"
-    proc = subprocess.Popen(cmd + ["--out", str(killed)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                            start_new_session=True)
+    proc = subprocess.Popen(["nice", "-n", "10", *cmd, "--out", str(killed)], stdout=subprocess.DEVNULL,
+                            stderr=subprocess.DEVNULL, start_new_session=True)  # niced: this process keeps watching
     chunks = killed / "chunks"
     deadline = time.time() + 240
     while time.time() < deadline and len(list(chunks.glob("chunk-*.nc"))) < 2:

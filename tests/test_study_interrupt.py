@@ -43,8 +43,10 @@ def _chunks(folder):
 def test_ctrl_c_stops_a_dask_study_at_once_and_the_resumed_study_exits_with_the_same_results(tmp_path, whole):
     out = tmp_path / "study"
     command = ARGS + ["--out", str(out), "--workers", "2"]
-    proc = subprocess.Popen(_cli(*command), stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                            start_new_session=True)  # its own process group, as a terminal's foreground job
+    # its own process group, as a terminal's foreground job; niced, with its Dask workers, so that on a machine
+    # loaded by the other xdist worker this process still looks for the first chunk while most are to do
+    proc = subprocess.Popen(["nice", "-n", "10", *_cli(*command)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True, start_new_session=True)
     deadline = time.time() + 240
     while not _chunks(out) and proc.poll() is None and time.time() < deadline:
         time.sleep(0.02)
