@@ -26,7 +26,7 @@ bench: $(STAMP)
 
 # the default preset's hover trim, shipped in wingbeat/presets; tests/test_flight.py checks it against the code
 trims: $(STAMP)
-	$(BIN)/python -c 'from wingbeat.flight import write_shipped_trims; write_shipped_trims()'
+	$(BIN)/python -c 'from wingbeat.sim.trim import write_shipped_trims; write_shipped_trims()'
 
 # a mutation trial of the tests (not part of CI): one-line physics bugs, each must make its tests fail
 mutants: $(STAMP)

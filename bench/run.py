@@ -10,6 +10,9 @@ vmap, on one device and split over two CPU devices; the baseline is the same
 vehicle integrated open loop by scipy's solve_ivp calling wingbeat's compiled right-hand side
 (the coupled one, ``vehicle.derivative``).
 
+Precision: 1024 batched target seeks and 1024 environments in float32 against float64, and 256 flights
+of wingbeat-physical under its periodic LQG (``--precision``).
+
 Averaged model: batched noisy target seeks on the stroke-averaged vehicle (wingbeat.analysis.averaged) against
 the full model in the same run, per CPU-second.
 
@@ -334,6 +337,81 @@ def bench_waveforms(n=256):
         gap = float(np.abs(rec.position - reference.position).max())
         print(f"  {label:40s} {single * 1e3:7.1f} ms ({single / base[0] - 1:+.0%})   {n}: {many:6.2f} s "
               f"({many / base[1] - 1:+.0%}; goal within +20 %)   position differs by {gap:.1e} m")
+
+
+def bench_precision(n=1024, n_physical=256):
+    """float32 against float64 (numerics.precision), same run: 1024 batched 6 s target seeks (paper's wings),
+    256 on wingbeat-physical under its designed controller (body-relative wings), and 1024 envs stepped
+    (issue 25's goals: 2,000 simulated s per CPU-s in float64, 4,000 in float32; 100,000 env steps/s)."""
+    import jax
+    import jax.numpy as jnp
+
+    import wingbeat
+    from wingbeat.params import with_overrides
+    from wingbeat.sim import scenarios as S
+    from wingbeat.sim.envs import FlightEnv
+
+    def cpu_and_wall(fn):
+        c, t = time.process_time(), time.perf_counter()
+        fn()
+        return time.process_time() - c, time.perf_counter() - t
+
+    def batches(params, count, controller=None):
+        setup = wingbeat.flight_setup(params)
+        batch = [S.make_scenario(name="target-seek", noise_pos_mm=2, noise_ang_deg=1, seed=i) for i in range(count)]
+        rec = S.fly_batch(setup, batch, controller=controller)  # compile
+        cpu, wall = min(cpu_and_wall(lambda: S.fly_batch(setup, batch, controller=controller)) for _ in range(2))
+        return cpu, wall, rec
+
+    def in_precision(params, precision):
+        return with_overrides(params, numerics={"precision": precision})
+
+    print(f"precision: float64 against float32, 6 s target seeks (2 mm / 1 deg noise), {len(jax.devices())} CPU devices")
+    physical, design = wingbeat.design_periodic(load_params("wingbeat-physical"))
+    rows = (("paper's wings", load_params(), n, None), ("wingbeat-physical, periodic LQG", physical, n_physical,
+                                                        design.controller))
+    for label, params, count, ctrl in rows:
+        out = {p: batches(in_precision(params, p), count, ctrl) for p in ("float64", "float32")}
+        wide, narrow = out["float64"][2], out["float32"][2]
+        apart = np.linalg.norm(wide.position - narrow.position, axis=-1).max(axis=1)
+        arrived = [float((np.linalg.norm(r.position[:, -1] - 1.0, axis=-1) < 0.05).mean()) for r in (wide, narrow)]
+        for p, (cpu, wall, _) in out.items():
+            rate = count * 6.0 / cpu
+            goal = "" if label != "paper's wings" else (
+                f"   goal {2000 if p == 'float64' else 4000:,}: {_met(rate >= (2000 if p == 'float64' else 4000))}")
+            print(f"  {label:32s} {count} flights, {p}  {wall:6.2f} s wall, {cpu:6.2f} s CPU -> "
+                  f"{rate:7,.0f} simulated s per CPU-s{goal}")
+        print(f"  {label:32s} float32: {out['float64'][1] / out['float32'][1]:.2f} x float64's speed; "
+              f"{(apart < 1e-3).sum()} of {count} flights within 1 mm of float64's (median {np.median(apart) * 1e3:.3f} mm); "
+              f"within 5 cm of the target at 6 s: {arrived[0]:.1%} float64, {arrived[1]:.1%} float32")
+    for p in ("float64", "float32"):
+        env = FlightEnv(in_precision(load_params(), p), "hover", duration_s=600.0)
+        state, _ = env.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), n))
+        step, actions = env.jit(env.vector_step), jnp.zeros((n, 5))
+        state = jax.block_until_ready(step(state, actions)[0])
+
+        def run(s=state):
+            for _ in range(20):
+                s = step(s, actions)[0]
+            jax.block_until_ready(s)
+
+        rate = 20 * n / best_of(run, repeats=2)
+        print(f"  {n} envs, functional vector_step, {p}  {rate:10,.0f} steps/s   goal 100,000: {_met(rate >= 100_000)}")
+    crazyflow = os.environ.get("WINGBEAT_BENCH_CRAZYFLOW_PYTHON")
+    if not crazyflow:
+        print("  crazyflow: not run (set WINGBEAT_BENCH_CRAZYFLOW_PYTHON to a Python with crazyflow installed; "
+              "crazyflow 0.4.0 requires jax != 0.10.2, so not beside wingbeat)")
+        return
+    import json
+
+    done = subprocess.run([crazyflow, str(Path(__file__).with_name("crazyflow_rate.py")), str(n), "200"],
+                          capture_output=True, text=True)
+    if done.returncode:
+        print(f"  crazyflow: failed ({done.stderr.strip().splitlines()[-1] if done.stderr.strip() else done.returncode})")
+        return
+    cf = json.loads(done.stdout.strip().splitlines()[-1])
+    print(f"  crazyflow {cf['crazyflow']} (jax {cf['jax']}, {cf['dtype']}, Euler at 500 Hz), {n} quadrotors: "
+          f"{cf['steps_per_s']:,.0f} vehicle-steps/s (10 ms), {cf['sim_s_per_cpu_s']:,.0f} simulated s per CPU-s")
 
 
 def bench_study(tmp):
@@ -675,6 +753,7 @@ if __name__ == "__main__":
     parser.add_argument("--flight", action="store_true", help="only the flights (one, batched) against scipy")
     parser.add_argument("--rl", action="store_true", help="only the environments and the SB3 adapter")
     parser.add_argument("--physical", action="store_true", help="only the periodic design and its flights' cost")
+    parser.add_argument("--precision", action="store_true", help="only float32 against float64")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
@@ -692,10 +771,12 @@ if __name__ == "__main__":
             bench_envs()
         elif args.physical:
             bench_physical()
+        elif args.precision:
+            bench_precision()
         else:
             bench_processes(tmp, reproduce=not args.no_reproduce)
         if not (args.processes or args.moving_air or args.waveforms or args.averaged or args.flight or args.rl
-                or args.physical):
+                or args.physical or args.precision):
             os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
             bench_force_map()
             bench_flight()
@@ -704,5 +785,6 @@ if __name__ == "__main__":
             bench_moving_air()
             bench_waveforms()
             bench_physical()
+            bench_precision()
             bench_study(tmp)
             bench_averaged()

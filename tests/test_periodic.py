@@ -17,7 +17,9 @@ from wingbeat.control.full_authority import directions, hover_roll, seek_scores
 from wingbeat.errors import InputError
 from wingbeat.params import with_overrides
 from wingbeat.sim.scenario_config import make_scenario
-from wingbeat.sim.scenarios import fly_batch
+from wingbeat.sim.scenarios import fly, fly_batch
+
+from tolerances import close_in_float32
 
 DT = 0.01
 
@@ -108,6 +110,16 @@ def test_the_physical_vehicle_hovers_seeks_and_rides_gusts(physical):
     assert arrival.max() <= 6.0, arrival                        # the 26 directions, each by 6 s
     assert err[28:32].max() < 0.05                              # 0.5 m/s gusts: held within 5 cm
     assert err[32, t >= 1.5 + 3.0].max() < 0.05                 # 1 m/s: back within 5 cm 3 s after it
+
+
+def test_float32_flies_the_designed_vehicle_as_float64(physical):
+    params, d = physical
+    seek = make_scenario(name="target-seek", target_m=(1.0, 1.0, 1.0), duration_s=2.0)
+    wide, _ = fly(wingbeat.flight_setup(params), seek, controller=d.controller)
+    narrow, _ = fly(wingbeat.flight_setup(with_overrides(params, numerics={"precision": "float32"})), seek, controller=d.controller)
+    assert narrow.position.dtype == np.float32 and not narrow.crash.any()
+    assert np.linalg.norm(narrow.position[-1]) > 0.2  # under way to the target
+    close_in_float32(wide, narrow)  # body-relative wings, the periodic controller's matrices: in float32
 
 
 def test_a_rolled_start_levels_within_a_second(physical):

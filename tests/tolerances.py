@@ -41,3 +41,20 @@ STEPS_REL = 1e-11
 same few steps of the state (paired wings against one at a time, 5 body steps: measured at most 2.6e-15
 of each component with AVX2, 1.8e-15 with SSE4.2).  3800 times that; the two layouts' formulas differing
 by even 1e-10 of a component is still caught."""
+
+
+FLOAT32_M, FLOAT32_RAD = 1e-3, 1.7453292519943295e-3
+"""Absolute [m] and [rad] (1 mm, 0.1 deg): a flight in float32 against the same flight in float64, issue 25's
+limits.  Float32 rounds at 6e-8 relative; measured on 6 s target seeks to (1, 1, 1): 0.018 mm and 2e-4 deg
+(mahjoubi2012, the paper's controller), 0.004 mm and 0.005 deg (wingbeat-physical, its periodic
+controller).  The tests' short flights stay far inside, on any CPU.  Only under a controller that
+stabilises the vehicle: wingbeat-physical under the paper's breaks its left-right symmetry from round-off
+and tilts over, at 0.55 s from float32's, at 1 s from float64's."""
+
+
+def close_in_float32(wide, narrow):
+    """Two records of one flight, in float64 and in float32, within FLOAT32_M and FLOAT32_RAD."""
+    import numpy as np
+
+    assert np.abs(wide.position - narrow.position).max() < FLOAT32_M
+    assert np.abs(wide.angles - narrow.angles).max() < FLOAT32_RAD

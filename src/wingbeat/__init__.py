@@ -41,6 +41,7 @@ _EXPORTS = {  # public name: the module it lives in
     "stroke_stability": "api", "stroke_jacobians": "api", "design_periodic": "api",
     "Periodic": "control.periodic", "PeriodicDesign": "control.periodic", "place_trim": "control.periodic",
     "sb3_vec_env": "sim.sb3", "FlightEnv": "sim.envs",
+    "precision_scope": "sim.precision", "to_precision": "sim.precision",
 }
 
 __all__ = sorted(_EXPORTS) + ["__version__"]

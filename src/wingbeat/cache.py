@@ -125,10 +125,11 @@ def exported(name: str, fn, jitted, args: tuple):
     leaves, tree = jax.tree_util.tree_flatten(args)
     types = tuple((type(x).__name__, np.shape(x), np.dtype(x.dtype if hasattr(x, "dtype") else np.result_type(x)).name)
                   for x in leaves)
-    seen = (name, tree, types, source_fingerprint(), str(root))
+    x64 = bool(jax.config.jax_enable_x64)  # off: a float32 program (sim/precision.py), its Python floats float32
+    seen = (name, tree, types, x64, source_fingerprint(), str(root))
     entry = _entries.get(seen)
     if entry is None:
-        entry = _entries[seen] = key("exported", name, str(tree), [list(t) for t in types], jax.__version__,
+        entry = _entries[seen] = key("exported", name, str(tree), [list(t) for t in types], x64, jax.__version__,
                                      jax.default_backend())  # the source too
     if (root, entry) not in _exported:  # a process whose cache folder changed fills the new one too
         path = root / "exported" / f"{entry}.pickle"

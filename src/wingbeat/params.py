@@ -281,6 +281,9 @@ class Numerics(Section):
     periodic_tol: float = _unit(
         "rad", "periodic state reached when one cycle changes psi and psi'/omega by less", default=1e-8, gt=0
     )
+    precision: Literal["float64", "float32"] = Field(
+        "float64", description="the floats flights and environments compute in; trims, designs, force maps and the "
+                               "report always use float64 (docs/conventions.md, 'Precision')")
 
 
 class Params(Section):
@@ -298,6 +301,13 @@ class Params(Section):
     def weight(self) -> float:
         """Body weight m_body g in newtons: the unit of the paper's force plots."""
         return self.body.m_body * self.environment.g
+
+    def model_key(self) -> dict:
+        """Every parameter but ``numerics.precision`` (JSON): what files a float64 result (a trim, a design)
+        in a cache, which a float32 flight of the same vehicle starts from too."""
+        d = self.model_dump(mode="json")
+        del d["numerics"]["precision"]
+        return d
 
 
 # --------------------------------------------------------------------------- names and units

@@ -164,7 +164,7 @@ def stored_tick_maps(params: Params, scheme: str, setup) -> TickMaps:
     """:func:`tick_maps`, kept in the cache (keyed by the parameters, the scheme and the source): a later
     process designing the same vehicle (``wingbeat fly --controller periodic`` after ``wingbeat design``)
     does not linearise it again.  JSON keeps every float64 exactly, so the design is the same to the bit."""
-    name = cache.key("tick-maps", params.model_dump(mode="json"), scheme)
+    name = cache.key("tick-maps", params.model_key(), scheme)
     stored = cache.load("periodic", name)
     if stored is not None:
         return TickMaps(*(np.asarray(stored[f], float) for f in ("orbit", "A", "B", "u")), stored["dt"], tuple(stored["inputs"]))

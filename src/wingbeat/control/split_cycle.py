@@ -66,7 +66,7 @@ def jacobian(params: Params, setup=None) -> tuple[np.ndarray, np.ndarray]:
     """The trim inputs u0 (5,) and d(F_x, F_z, M_x, M_y, M_z) / du there (5, 5); cached on disk."""
     s = flight_setup(params, "split-cycle") if setup is None else setup
     u0 = trim_inputs(s.trim)
-    name = cache.key("split-cycle-jacobian", params.model_dump(mode="json"), u0.tolist(), wing_steps(s))
+    name = cache.key("split-cycle-jacobian", params.model_key(), u0.tolist(), wing_steps(s))
     stored = cache.load("authority", name)
     if stored is not None:
         return u0, np.asarray(stored, float)

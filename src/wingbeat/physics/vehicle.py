@@ -35,7 +35,7 @@ from .planform import Planform
 from .wing import WingModel, pitch_acceleration, pitch_response, split_phase, wing_model
 
 LEFT, RIGHT = 1.0, -1.0  # the sign of y of each wing
-SIDES = np.array([LEFT, RIGHT])  # the same for a (left, right) pair of arrays
+SIDES = (LEFT, RIGHT)  # the same for a (left, right) pair of arrays (an array made at each use: sim/precision.py)
 PER_WING = ("k_rot", "psi_0", "amplitude", "split")  # the fields of Command with a value per wing
 
 
@@ -272,7 +272,7 @@ def wing_kinematics(model: VehicleModel, t, act: Actuators, air: AirMotion | Non
     still = AirMotion((0.0,) * 3, (0.0,) * 3) if air is None else air
     return kin._replace(flow=tuple(element_flow(model.span, phi_dot, element_air(model, side, sin_phi, cos_phi, still))
                                    for side, (_, phi_dot), (sin_phi, cos_phi) in
-                                   zip((SIDES,) if paired else (LEFT, RIGHT), kin.strokes, kin.trig)))
+                                   zip((jnp.asarray(SIDES),) if paired else (LEFT, RIGHT), kin.strokes, kin.trig)))
 
 
 def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators, air: AirMotion | None = None,
@@ -296,7 +296,7 @@ def pitch_and_wrench_given(model: VehicleModel, kin: WingKinematics, pitch, act:
     w = model.wing
     force, torque, rates = [0.0] * 3, [0.0] * 3, []
     for i, (side, (psi, psi_dot), k_rot, psi_0, (_, phi_dot), (sin_phi, cos_phi)) in enumerate(
-            zip((SIDES,) if paired else (LEFT, RIGHT), (pitch,) if paired else pitch, act.k_rot, act.psi_0, kin.strokes, kin.trig)):
+            zip((jnp.asarray(SIDES),) if paired else (LEFT, RIGHT), (pitch,) if paired else pitch, act.k_rot, act.psi_0, kin.strokes, kin.trig)):
         sin_psi, cos_psi = jnp.sin(psi), jnp.cos(psi)
         if kin.flow is None:
             f = wing_forces_trig(w, sin_psi, cos_psi, psi_dot, phi_dot)

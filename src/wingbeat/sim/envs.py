@@ -50,12 +50,13 @@ from ..physics.vehicle import Command, VehicleState
 from ..physics.wind import WindField, wind_field
 from .drawing import vehicle_outline
 from .plant import CRASH_DIVERGED, CRASH_NONE, FlightState, Plant, SensorState, sense, sensor_start, tick
+from .precision import precision_of, precision_scope, to_precision
 from .trim import hover
 
 OBS_SIZE, ACT_SIZE = 15, 5
 # what 1 means in each observation component: position error [m], angles [rad], velocity [m/s],
 # angle rates [rad/s], target [m]
-OBS_SCALE = np.array([0.2] * 3 + [0.2] * 3 + [0.5] * 3 + [0.5] * 3 + [1.0] * 3)
+OBS_SCALE = (0.2,) * 3 + (0.2,) * 3 + (0.5,) * 3 + (0.5,) * 3 + (1.0,) * 3  # an array made at each use: sim/precision.py
 OBS_BOUND = 10.0  # observations are clipped to +-OBS_BOUND (2 m of position error, 115 deg of tilt)
 POSITION_SCALE = 0.1  # m: the distance term's length scale
 
@@ -231,6 +232,22 @@ class FlightEnv:
         lim = self.plant.limits
         self.low = Command(jnp.full(2, lim.k_min), jnp.full(2, -lim.psi0_max), jnp.asarray(-lim.beta_max))
         self.high = Command(jnp.full(2, lim.k_max), jnp.full(2, lim.psi0_max), jnp.asarray(lim.beta_max))
+        self.precision = precision_of(params)
+        for name, value in list(vars(self).items()):  # float32: its arrays too, compiled in as constants
+            setattr(self, name, to_precision(value, self.precision))
+
+    def jit(self, fn):
+        """``jax.jit(fn)`` (``fn``: ``self.reset``, ``self.step``, ``self.vector_step``, vmapped or not),
+        traced and run in the env's ``numerics.precision`` (:func:`wingbeat.precision_scope`): what the
+        Gymnasium and SB3 wrappers step with."""
+        jitted = jax.jit(fn)
+        if self.precision == "float64":
+            return jitted
+
+        def call(*args):
+            with precision_scope(self.precision):
+                return jitted(*args)
+        return call
 
     # ------------------------------------------------------------------ actions
 
@@ -264,7 +281,7 @@ class FlightEnv:
         return jnp.concatenate([s.target - now[:3], now[3:], rates, s.target])
 
     def _observe(self, s: EnvState):
-        obs = self._features(s) / OBS_SCALE
+        obs = self._features(s) / jnp.asarray(OBS_SCALE)
         return jnp.clip(jnp.nan_to_num(obs, nan=0.0), -OBS_BOUND, OBS_BOUND)
 
     def _sense(self, sensor, flight: FlightState, key, index):
@@ -448,8 +465,8 @@ class GymEnv(gym.Env):
         # one flight, not vmapped: the paired layout steps it about twice as fast (Plant.paired_wings)
         self.env.plant = dataclasses.replace(self.env.plant, paired_wings=True)
         self.observation_space, self.action_space = _spaces()
-        self._reset = jax.jit(self.env.reset)
-        self._step = jax.jit(self.env.step)
+        self._reset = self.env.jit(self.env.reset)
+        self._step = self.env.jit(self.env.step)
         self._key = _seed_key(None)
         self._warned = False
 
@@ -503,8 +520,8 @@ class GymVectorEnv(gym.vector.VectorEnv):
         self.single_observation_space, self.single_action_space = _spaces()
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self._reset = jax.jit(jax.vmap(self.env.reset))
-        self._step = jax.jit(self.env.vector_step)
+        self._reset = self.env.jit(jax.vmap(self.env.reset))
+        self._step = self.env.jit(self.env.vector_step)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)

@@ -75,7 +75,12 @@ class Impulse(NamedTuple):
     torque: jnp.ndarray  # (3,) [N m]
 
 
-NO_IMPULSE = Impulse(jnp.zeros(()), jnp.zeros(()), jnp.zeros(3), jnp.zeros(3))
+def no_impulse() -> Impulse:
+    """No push, as arrays of JAX's current float (float32 in a float32 flight: sim/precision.py)."""
+    return Impulse(jnp.zeros(()), jnp.zeros(()), jnp.zeros(3), jnp.zeros(3))
+
+
+NO_IMPULSE = no_impulse()  # float64; a flight given no impulse (None) makes its own, in its precision
 
 
 @jax.tree_util.register_dataclass
@@ -268,12 +273,13 @@ def tick_wind(wind: WindField, t0, dt, position):
 
 
 def tick(plant: Plant, controller, flight: FlightState, index, target, pitch_ref, noise,
-         impulse: Impulse = NO_IMPULSE, checkpoint: bool = False, wind: WindField | None = None
+         impulse: Impulse | None = None, checkpoint: bool = False, wind: WindField | None = None
          ) -> tuple[FlightState, Record]:
     """One control tick: measure, command, clip, integrate.  After a crash the state is frozen.
 
     ``checkpoint`` keeps only each body step's state for reverse mode (see :func:`rollout`);
     ``wind`` is a world-frame wind field (:mod:`wingbeat.physics.wind`), None for still air."""
+    impulse = no_impulse() if impulse is None else impulse
     h = plant.dt / plant.steps_per_tick
     state, crash = flight.vehicle, flight.crash
     sensor = flight.sensor
@@ -318,7 +324,7 @@ def flight_state(controller, vehicle: VehicleState, trim: Command, position) -> 
 
 
 def rollout(plant: Plant, controller, initial: FlightState, inputs: Inputs,
-            impulse: Impulse = NO_IMPULSE, checkpoint: bool = False, wind: WindField | None = None) -> Record:
+            impulse: Impulse | None = None, checkpoint: bool = False, wind: WindField | None = None) -> Record:
     """Fly ``len(inputs.pitch_ref)`` control ticks from ``initial``; one Record per tick.
 
     The ticks run in chunks of ``TICKS_PER_CHUNK``: up to 7 more are flown, on the last inputs, and
@@ -350,7 +356,7 @@ def with_sensors(plant: Plant, flight: FlightState) -> FlightState:
     return flight
 
 
-def advance(plant: Plant, controller, flight: FlightState, first_tick, inputs: Inputs, impulse: Impulse = NO_IMPULSE,
+def advance(plant: Plant, controller, flight: FlightState, first_tick, inputs: Inputs, impulse: Impulse | None = None,
             checkpoint: bool = False, wind: WindField | None = None) -> tuple[FlightState, Record]:
     """Fly on from ``flight`` at control tick ``first_tick`` (its time ``first_tick * plant.dt``) for
     ``len(inputs.pitch_ref)`` ticks, a multiple of ``TICKS_PER_CHUNK``: the state after them and one

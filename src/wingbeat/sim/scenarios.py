@@ -22,6 +22,7 @@ from ..errors import InputError
 from ..params import Params
 from ..physics.wind import low_altitude, wind_field
 from .plant import CRASH_TILT, Impulse, Inputs, Record, advance, flight_state, rollout, with_sensors
+from .precision import precision_scope, to_precision
 from .scenario_config import SCENARIOS, Scenario, make_scenario  # noqa: F401  (re-exported)
 from .trim import Setup, hover_command, initial_vehicle, plant, step_sizes
 
@@ -167,8 +168,16 @@ def _padded_wind(wind_):
     return wind_._replace(turbulence=np.concatenate([wind_.turbulence, np.repeat(last, extra, axis=-2)], axis=-2))
 
 
-def _flown(plant_, controller, vehicle, trim, inputs: Inputs, impulse_, wind_, batched: bool, sharding=None) -> Record:
-    """The flight (or batch: a leading flight axis) flown a segment at a time; its records (numpy)."""
+def _flown(plant_, controller, vehicle, trim, inputs: Inputs, impulse_, wind_, batched: bool, sharding=None,
+           precision: str = "float64") -> Record:
+    """The flight (or batch: a leading flight axis) flown a segment at a time; its records (numpy, in
+    ``precision``: :mod:`wingbeat.sim.precision`)."""
+    with precision_scope(precision):
+        return _flown_in_scope(*to_precision((plant_, controller, vehicle, trim, inputs, impulse_, wind_), precision),
+                               batched, sharding)
+
+
+def _flown_in_scope(plant_, controller, vehicle, trim, inputs: Inputs, impulse_, wind_, batched: bool, sharding) -> Record:
     constant = _constant(controller)
     segment, begin = _segments[(batched, constant)], _begins[constant]
     exported = not constant and sharding is None and type(controller).__module__.startswith("wingbeat.")
@@ -187,7 +196,7 @@ def _flown(plant_, controller, vehicle, trim, inputs: Inputs, impulse_, wind_, b
     records, call = [], segment
     for k in range(count):
         window = (slice(None),) * axis + (slice(k * SEGMENT_TICKS, (k + 1) * SEGMENT_TICKS),)
-        args = (plant_, controller, flight, np.float64(k * SEGMENT_TICKS), put(Inputs(*(a[window] for a in inputs))),
+        args = (plant_, controller, flight, np.asarray(k * SEGMENT_TICKS, inputs.pitch_ref.dtype), put(Inputs(*(a[window] for a in inputs))),
                 impulse_, wind_)
         if k == 0 and exported:  # a later process need not trace it again
             call = cache.exported("flight-segment-batch" if batched else "flight-segment",
@@ -203,7 +212,8 @@ def fly(setup: Setup, scenario: Scenario, controller=None) -> tuple[Record, floa
     controller = paper_controller(setup) if controller is None else controller
     begin = time.perf_counter()
     rec = _flown(flight_plant(setup, scenario, paired_wings=True), controller, *_start(setup),
-                 flight_inputs(setup, scenario), impulse(scenario), wind(setup, scenario), batched=False)
+                 flight_inputs(setup, scenario), impulse(scenario), wind(setup, scenario), batched=False,
+                 precision=setup.precision)
     return rec, time.perf_counter() - begin
 
 
@@ -233,7 +243,8 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
     if split and len(devices) > 1 and n % len(devices) == 0:
         sharding = NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights"))
     return _flown(next(iter(plants.values())), controller, *_start(setup), stack([flight_inputs(setup, sc) for sc in scenarios]),
-                  stack([impulse(sc) for sc in scenarios]), winds, batched=True, sharding=sharding)
+                  stack([impulse(sc) for sc in scenarios]), winds, batched=True, sharding=sharding,
+                  precision=setup.precision)
 
 
 # The batch width the report and the noise study fly at (fly_batches): a batch program is compiled once

@@ -47,6 +47,7 @@ class Setup(NamedTuple):
     crash_cos_tilt: float
     scheme: str = "tunable-impedance"  # or "split-cycle": passive joints, a stroke actuator per wing
     stroke_limits: tuple = (0.0, math.pi / 2, 0.2, 0.8)  # amplitude [rad] and split ranges (split-cycle)
+    precision: str = "float64"  # what its flights compute in (numerics.precision; the trim is float64)
 
 
 class Trim(NamedTuple):
@@ -304,7 +305,7 @@ TRIM_SOURCES = ("physics/aero", "physics/body", "control/mahjoubi2012", "control
 
 
 def _trim_parts(s: Setup, params: Params) -> tuple:
-    return "hover-trim", params.model_dump(mode="json"), s.samples, s.steps_per_tick, s.substeps, s.scheme
+    return "hover-trim", params.model_key(), s.samples, s.steps_per_tick, s.substeps, s.scheme
 
 
 def shipped_trims() -> dict:
@@ -393,7 +394,7 @@ def setup(params: Params, trimmed: bool = True, scheme: str = "tunable-impedance
     wing_steps_per_tick = math.ceil(steps_cycle / samples)
     untrimmed = Setup(vm, controller_model(params), math.ceil(wing_steps_per_tick / substeps), substeps, samples,
                       samples * params.controller.average_cycles, None, math.cos(math.radians(params.controller.crash_tilt_deg)),
-                      scheme, limits)
+                      scheme, limits, params.numerics.precision)
     return untrimmed._replace(trim=hover_trim(untrimmed, params)) if trimmed else untrimmed
 
 

@@ -1,0 +1,58 @@
+"""Float32 flights and environments (numerics.precision) against float64, and the two in one process."""
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import wingbeat
+from wingbeat.params import with_overrides
+from wingbeat.sim.scenarios import fly, fly_batch, make_scenario
+
+from tolerances import FLOAT32_M, close_in_float32
+
+FLOAT32 = {"numerics": {"precision": "float32"}}
+
+
+def test_a_float32_seek_flies_the_float64_one_and_leaves_float64_untouched(params):
+    seek = make_scenario(name="target-seek", duration_s=2.0)
+    before, _ = fly(wingbeat.flight_setup(params), seek)
+    single, _ = fly(wingbeat.flight_setup(with_overrides(params, **FLOAT32)), seek)
+    after, _ = fly(wingbeat.flight_setup(params), seek)
+    assert single.position.dtype == np.float32 and before.position.dtype == np.float64
+    assert not single.crash.any() and np.linalg.norm(single.position[-1]) > 0.1  # it flew towards the target
+    close_in_float32(before, single)
+    for name in ("position", "angles", "k_rot", "psi_0"):  # float32 in the same process changed no float64 bit
+        np.testing.assert_array_equal(getattr(before, name), getattr(after, name), err_msg=name)
+
+
+def test_float32_batches_fly_the_float64_ones(params):
+    flights = [make_scenario(name="target-seek", duration_s=1.0, seed=s, noise_pos_mm=0.5 * s) for s in range(2)]
+    wide, narrow = (fly_batch(wingbeat.flight_setup(p), flights) for p in (params, with_overrides(params, **FLOAT32)))
+    assert narrow.position.dtype == np.float32 and not narrow.crash.any()
+    close_in_float32(wide, narrow)
+    setups = [wingbeat.flight_setup(p) for p in (params, with_overrides(params, **FLOAT32))]
+    for a, b in zip(*(jax.tree_util.tree_leaves(setup.trim) for setup in setups)):
+        np.testing.assert_array_equal(a, b)  # one float64 trim, from one cache entry, for both
+
+
+def test_float32_environments_step_like_float64(params):
+    kw = dict(start_speed_mps=0.0, start_tilt_deg=0.0)  # no random start: float32 draws other numbers
+    out = {}
+    for precision in ("float32", "float64"):
+        env = wingbeat.FlightEnv(with_overrides(params, numerics={"precision": precision}), "hover", **kw)
+        state, _ = env.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), 2))
+        step = env.jit(env.vector_step)
+        for _ in range(50):
+            state, obs, reward, *_ = step(state, jnp.full((2, 5), 0.3))
+        out[precision] = np.asarray(state.flight.vehicle.body.position), np.asarray(obs)
+    assert out["float32"][0].dtype == np.float32 and np.isfinite(out["float32"][1]).all()
+    assert np.abs(out["float32"][0] - out["float64"][0]).max() < FLOAT32_M
+    assert np.abs(out["float64"][0]).max() > 1e-3  # the actions moved it: a comparison of something
+
+
+def test_an_unknown_precision_is_refused_naming_the_field():
+    with pytest.raises(wingbeat.InputError, match="numerics.precision"):
+        wingbeat.load_params(overrides={"numerics.precision": "float16"})
+    with pytest.raises(wingbeat.InputError, match="numerics.precision"):
+        wingbeat.precision_scope("float16")
