@@ -404,8 +404,9 @@ def bench_precision(n=1024, n_physical=256):
         return
     import json
 
+    own = {k: v for k, v in os.environ.items() if k not in ("JAX_ENABLE_X64", "XLA_FLAGS")}  # its defaults: float32
     done = subprocess.run([crazyflow, str(Path(__file__).with_name("crazyflow_rate.py")), str(n), "200"],
-                          capture_output=True, text=True)
+                          capture_output=True, text=True, env=own)
     if done.returncode:
         print(f"  crazyflow: failed ({done.stderr.strip().splitlines()[-1] if done.stderr.strip() else done.returncode})")
         return
