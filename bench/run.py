@@ -403,10 +403,11 @@ def bench_precision(n=1024, n_physical=256):
               "crazyflow 0.4.0 requires jax != 0.10.2, so not beside wingbeat)")
         return
     import json
+    import tempfile
 
     own = {k: v for k, v in os.environ.items() if k not in ("JAX_ENABLE_X64", "XLA_FLAGS")}  # its defaults: float32
     done = subprocess.run([crazyflow, str(Path(__file__).with_name("crazyflow_rate.py")), str(n), "200"],
-                          capture_output=True, text=True, env=own)
+                          capture_output=True, text=True, env=own, cwd=tempfile.gettempdir())  # MuJoCo's log file there
     if done.returncode:
         print(f"  crazyflow: failed ({done.stderr.strip().splitlines()[-1] if done.stderr.strip() else done.returncode})")
         return

@@ -72,13 +72,15 @@ class Samples(NamedTuple):
 
 
 def _open_loop(vm: VehicleModel, state: VehicleState, command: Command, h, n: int, substeps: int,
-               scan_substeps: bool = False):
+               scan_substeps: bool = False, first_step=None):
+    """``n`` body steps from body step ``first_step`` (its time ``first_step * h``; None: 0)."""
     def substep(st, i):
         b = unflatten(st).body
         sample = Samples(b.position, rotation_matrix(b.attitude) @ b.velocity, jnp.stack(euler_zxy(b.attitude)), b.rates)
         return multirate_step(vm, i * h, st, h, substeps, command, scan_substeps=scan_substeps), sample
 
-    end, samples = lax.scan(substep, flatten(state), jnp.arange(n))
+    steps = jnp.arange(n) if first_step is None else first_step + jnp.arange(n)
+    end, samples = lax.scan(substep, flatten(state), steps)
     return unflatten(end), samples
 
 
@@ -88,9 +90,15 @@ _open_loop_jit = jax.jit(_open_loop, static_argnames=("n", "substeps"))
 def open_loop(s: Setup, state: VehicleState, command: Command, cycles: int) -> tuple[VehicleState, Samples]:
     """Whole stroke cycles from t = 0 with the actuators commanded to ``command`` and no controller.
 
-    One sample per body step."""
-    n = cycles * s.samples * s.steps_per_tick
-    return _open_loop_jit(s.vehicle, state, command, s.controller.dt / s.steps_per_tick, n=n, substeps=s.substeps)
+    One sample per body step.  Flown a cycle per call of one compiled cycle, each starting where the last
+    ended: one program for any number of cycles (each count compiled its own, 5-14 s, before)."""
+    n = s.samples * s.steps_per_tick
+    pieces = []
+    for cycle in range(cycles):
+        state, samples = _open_loop_jit(s.vehicle, state, command, s.controller.dt / s.steps_per_tick, n=n,
+                                        substeps=s.substeps, first_step=cycle * n)
+        pieces.append(samples)
+    return state, jax.tree_util.tree_map(lambda *a: jnp.concatenate(a), *pieces)
 
 
 def _bracketed_newton(f, lo, hi, xtol, f_lo, iters: int = 100):
