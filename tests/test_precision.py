@@ -1,12 +1,12 @@
 """Float32 flights and environments (numerics.precision) against float64, and the two in one process."""
 
 import jax
-import jax.numpy as jnp
 import numpy as np
 import pytest
 
 import wingbeat
 from wingbeat.params import with_overrides
+from wingbeat.sim.envs import GymVectorEnv
 from wingbeat.sim.scenarios import fly, fly_batch, make_scenario
 
 from tolerances import FLOAT32_M, close_in_float32
@@ -40,14 +40,15 @@ def test_float32_environments_step_like_float64(params):
     kw = dict(start_speed_mps=0.0, start_tilt_deg=0.0)  # no random start: float32 draws other numbers
     out = {}
     for precision in ("float32", "float64"):
-        env = wingbeat.FlightEnv(with_overrides(params, numerics={"precision": precision}), "hover", **kw)
-        state, _ = env.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), 2))
-        step = env.jit(env.vector_step)
+        envs = GymVectorEnv(2, params=with_overrides(params, numerics={"precision": precision}), **kw)  # env.jit inside
+        envs.reset(seed=0)
         for _ in range(50):
-            state, obs, reward, *_ = step(state, jnp.full((2, 5), 0.3))
-        out[precision] = np.asarray(state.flight.vehicle.body.position), np.asarray(obs)
-    assert out["float32"][0].dtype == np.float32 and np.isfinite(out["float32"][1]).all()
-    assert np.abs(out["float32"][0] - out["float64"][0]).max() < FLOAT32_M
+            obs, *_ = envs.step(np.full((2, 5), 0.3))
+        out[precision] = np.asarray(envs.state.flight.vehicle.body.position), obs
+    position, obs = out["float32"]
+    assert position.dtype == np.float32 and np.isfinite(obs).all()
+    assert obs.flags.writeable  # a copy, not JAX's read-only buffer (PyTorch warns on those)
+    assert np.abs(position - out["float64"][0]).max() < FLOAT32_M
     assert np.abs(out["float64"][0]).max() > 1e-3  # the actions moved it: a comparison of something
 
 

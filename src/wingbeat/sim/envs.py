@@ -485,7 +485,7 @@ class GymEnv(gym.Env):
         self.state, obs = self._reset(key)
         f = np.asarray(self.state.vehicle)
         vehicle = {"mass": f[0], "inertia": f[1:4], "wing_length": f[4], "b_psi": f[5]}
-        return np.asarray(obs, np.float32), {**self._info(), "vehicle": vehicle}
+        return np.array(obs, np.float32), {**self._info(), "vehicle": vehicle}
 
     def step(self, action):
         a = np.asarray(action, float)
@@ -498,7 +498,7 @@ class GymEnv(gym.Env):
             warnings.warn("action: outside [-1, 1]; clipped to the box", UserWarning, stacklevel=2)
             self._warned = True
         self.state, obs, reward, terminated, truncated = self._step(self.state, a)
-        return np.asarray(obs, np.float32), float(reward), bool(terminated), bool(truncated), self._info()
+        return np.array(obs, np.float32), float(reward), bool(terminated), bool(truncated), self._info()
 
     def render(self):
         if self.render_mode != "rgb_array":
@@ -526,11 +526,11 @@ class GymVectorEnv(gym.vector.VectorEnv):
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self.state, obs = self._reset(jax.random.split(_seed_key(seed), self.num_envs))
-        return np.asarray(obs, np.float32), {}
+        return np.array(obs, np.float32), {}
 
     def step(self, actions):
         self.state, obs, reward, terminated, truncated = self._step(self.state, check_actions(actions, self.num_envs))
-        return (np.asarray(obs, np.float32), np.asarray(reward), np.asarray(terminated), np.asarray(truncated),
+        return (np.array(obs, np.float32), np.array(reward), np.array(terminated), np.array(truncated),
                 {"crash": np.asarray(self.state.end)})
 
 

@@ -53,14 +53,14 @@ def sb3_vec_env(num_envs: int, task: str = "hover", seed: int | None = None, par
             self.state, obs = self._reset_batch(jax.random.split(jax.random.PRNGKey(first), self.num_envs))
             self._reset_seeds()
             self.reset_infos = [{} for _ in range(self.num_envs)]
-            return np.asarray(obs, np.float32)
+            return np.array(obs, np.float32)  # a writable copy (in float32 asarray would give JAX's read-only buffer)
 
         def step_async(self, actions):
             self._actions = check_actions(actions, self.num_envs)
 
         def step_wait(self):
             self.state, obs, reward, terminated, truncated, final, end = self._step_batch(self.state, self._actions)
-            obs, reward, final = np.asarray(obs, np.float32), np.asarray(reward, np.float32), np.asarray(final, np.float32)
+            obs, reward, final = np.array(obs, np.float32), np.array(reward, np.float32), np.array(final, np.float32)
             terminated, truncated, end = np.asarray(terminated), np.asarray(truncated), np.asarray(end)
             dones = terminated | truncated
             infos = [{} for _ in range(self.num_envs)]
