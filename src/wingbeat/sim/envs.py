@@ -237,9 +237,9 @@ class FlightEnv:
             setattr(self, name, to_precision(value, self.precision))
 
     def jit(self, fn):
-        """``jax.jit(fn)`` (``fn``: ``self.reset``, ``self.step``, ``self.vector_step``, vmapped or not),
-        traced and run in the env's ``numerics.precision`` (:func:`wingbeat.precision_scope`): what the
-        Gymnasium and SB3 wrappers step with."""
+        """``jax.jit(fn)`` (``fn``: e.g. ``self.step``, ``jax.vmap(self.reset)``, ``self.vector_step``, which
+        is batched already), traced and run in the env's ``numerics.precision``
+        (:func:`wingbeat.precision_scope`): what the Gymnasium and SB3 wrappers step with."""
         jitted = jax.jit(fn)
         if self.precision == "float64":
             return jitted
