@@ -270,6 +270,9 @@ class SplitCycle(Section):
         return self
 
 
+Precision = Literal["float64", "float32"]  # numerics.precision (sim/precision.py)
+
+
 class Numerics(Section):
     steps_per_cycle: int = _unit("1", "fixed RK4 steps per stroke cycle", default=64, ge=16, le=100000)
     flight_steps_per_cycle: int = _unit("1", "flights: wing-pitch RK4 steps per stroke cycle (at least the stable count)",
@@ -281,7 +284,7 @@ class Numerics(Section):
     periodic_tol: float = _unit(
         "rad", "periodic state reached when one cycle changes psi and psi'/omega by less", default=1e-8, gt=0
     )
-    precision: Literal["float64", "float32"] = Field(
+    precision: Precision = Field(
         "float64", description="the floats flights and environments compute in; trims, designs, force maps and the "
                                "report always use float64 (docs/conventions.md, 'Precision')")
 

@@ -10,11 +10,14 @@ from the float64 trim, rounded.
 from __future__ import annotations
 
 import contextlib
+from typing import get_args
 
 import jax
 import numpy as np
 
-PRECISIONS = ("float64", "float32")
+from ..params import Precision
+
+PRECISIONS = get_args(Precision)  # ("float64", "float32"), as the parameters allow
 _NARROW = {"f": np.float32, "i": np.int32, "u": np.uint32}  # dtype kind -> its 32-bit type
 
 
