@@ -16,6 +16,12 @@ if os.environ.get("WINGBEAT_CACHE_DIR") != "off":
         atexit.register(shutil.rmtree, os.environ["WINGBEAT_TEST_CACHE_DIR"], ignore_errors=True)
     os.environ["WINGBEAT_CACHE_DIR"] = os.environ["WINGBEAT_TEST_CACHE_DIR"]
 
+# The suite compiles some 150 programs and runs most of them for well under a second: it compiles them
+# as `wingbeat reproduce` does (wingbeat/compile_flags.py), and every process it starts inherits that
+from wingbeat.compile_flags import quick_compile  # noqa: E402
+
+quick_compile()
+
 from wingbeat.params import load_params  # noqa: E402
 
 

@@ -47,10 +47,12 @@ def source_fingerprint() -> str:
 
 
 def key(*parts, code: bool = True) -> str:
-    """A hash of ``parts`` (JSON-serialisable) and, with ``code``, of the package version and its
-    source files.  Without: what data shipped with the package is filed under (checked against the
-    code by the tests instead)."""
-    text = json.dumps([__version__, source_fingerprint(), *parts] if code else list(parts), sort_keys=True,
+    """A hash of ``parts`` (JSON-serialisable) and, with ``code``, of the package version, its source
+    files and ``$XLA_FLAGS`` (which move compiled results by rounding: compile_flags.py).  Without: what
+    data shipped with the package is filed under (checked against the code by the tests instead)."""
+    from .compile_flags import flags
+
+    text = json.dumps([__version__, source_fingerprint(), flags(), *parts] if code else list(parts), sort_keys=True,
                       separators=(",", ":"))
     return hashlib.sha256(text.encode()).hexdigest()[:32]
 

@@ -374,6 +374,9 @@ def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")]
     if jobs is not None and jobs < 1:
         raise InputError(f"--jobs: need at least 1 worker process (got {jobs})")
     _writable(out / "report.md")
+    from .compile_flags import quick_compile
+
+    quick_compile()  # before the modules that start JAX are imported
     from .report.reproduce import default_jobs, run
 
     run(out, log=lambda msg: typer.echo(msg, err=True), jobs=default_jobs() if jobs is None else jobs)

@@ -11,6 +11,7 @@ from pathlib import Path
 import numpy as np
 
 from .. import __version__
+from ..compile_flags import quick_compile
 from ..analysis.calibrate import CONDITIONS, calibrate_section4
 from ..analysis.forcemap import force_map, lift_optimum, point_forces, stroke_history
 from ..figures.plots import forcemap_figures, stroke_figure
@@ -350,9 +351,13 @@ def run(out: Path, log=print, jobs: int = 1) -> Path:
 
     ``jobs`` > 1 computes the report's parts in that many worker processes (fresh ones, "spawn": JAX
     does not survive a fork); each part is the same computation as in one process, so the report's
-    numbers are the same.  The workers' progress goes to stderr, not to ``log``."""
+    numbers are the same.  The workers' progress goes to stderr, not to ``log``.  Its programs compile with
+    :data:`wingbeat.compile_flags.QUICK` (they compile for longer than they run)."""
     out = Path(out)
     t0 = time.perf_counter()
+    if not quick_compile() and jobs <= 1:
+        log("note: JAX had computed before the reproduction started, so this process keeps its XLA settings: "
+            "the numbers it computes may differ from a fresh `wingbeat reproduce`'s by rounding")
     if jobs <= 1:
         results = [_timed(name, function, out, log) for name, function in PARTS]
     else:

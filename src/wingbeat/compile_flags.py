@@ -1,0 +1,50 @@
+"""XLA:CPU settings for work that compiles many programs and runs each briefly: `wingbeat reproduce` and
+the test suite.
+
+XLA's defaults spend compile time to make a program run fast, which pays in a study or an environment
+that runs one program for minutes.  The report compiles about 40 programs and runs most for seconds.
+:data:`QUICK` turns off XLA:CPU's newer fusion emitters (the older elemental ones compile faster) and
+LLVM's expensive passes.  Measured on 2 cores, one hour, back to back: a cold `make reproduce` 382 ->
+312 s, its compiling 443 -> 320 s over both workers, the time running its flights the same.  A large
+batch runs slower: 1024 batched 6 s seeks 816 -> 700 simulated s per CPU-s, 1024 environments 70k ->
+44k steps/s.  So everything else keeps XLA's defaults.
+
+The numbers agree to rounding (Section 7's flights within 2e-13 relative; the report's tables are the
+same), not to the last bit: a flight on an unstable orbit crashes at another time.  Cache entries
+computed by compiled code (trims, tick maps) are therefore filed under the flags (``cache.key``).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+
+QUICK = ("--xla_cpu_use_fusion_emitters=false", "--xla_llvm_disable_expensive_passes=true")
+
+
+def quick_compile() -> bool:
+    """Add :data:`QUICK` to ``$XLA_FLAGS``, for this process and those it starts (a flag the user set
+    there is kept as set).  XLA reads the variable when JAX first computes: if it has already, this
+    process keeps its settings and only the processes it starts get the flags; returns False then.
+    (Call it before importing the package's modules: some make arrays when imported, which starts JAX.)"""
+    current = os.environ.get("XLA_FLAGS", "")
+    named = {flag.split("=")[0] for flag in current.split()}
+    added = [flag for flag in QUICK if flag.split("=")[0] not in named]
+    if not added:
+        return True
+    started = _backend_started()
+    os.environ["XLA_FLAGS"] = " ".join([current, *added]).strip()
+    return not started
+
+
+def flags() -> str:
+    """This process's ``$XLA_FLAGS``, normalised: what cache entries from compiled code are filed under."""
+    return " ".join(sorted(os.environ.get("XLA_FLAGS", "").split()))
+
+
+def _backend_started() -> bool:
+    if "jax" not in sys.modules:
+        return False
+    from jax._src import xla_bridge  # no public way to ask; if it moves, assume started (flags may not apply)
+
+    return getattr(xla_bridge, "backends_are_initialized", lambda: True)()

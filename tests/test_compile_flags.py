@@ -1,0 +1,50 @@
+"""The reproduction's and the suite's compiler settings (wingbeat/compile_flags.py)."""
+
+import os
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+import wingbeat
+from wingbeat import cache
+from wingbeat.compile_flags import QUICK, quick_compile
+
+
+def test_quick_compile_adds_its_flags_and_keeps_the_users(monkeypatch):
+    jnp.zeros(1).block_until_ready()  # JAX started, under the suite's flags, before the variable changes
+    monkeypatch.setenv("XLA_FLAGS", "--xla_cpu_use_fusion_emitters=true --xla_force_host_platform_device_count=3")
+    assert not quick_compile()  # this process has computed already: only the processes it starts get them
+    flags = os.environ["XLA_FLAGS"].split()
+    assert flags[:2] == ["--xla_cpu_use_fusion_emitters=true", "--xla_force_host_platform_device_count=3"]
+    assert flags[2:] == [f for f in QUICK if not f.startswith("--xla_cpu_use_fusion_emitters")]
+    assert quick_compile()  # nothing left to add
+    assert os.environ["XLA_FLAGS"].split() == flags
+
+
+def test_what_compiled_code_computed_is_cached_under_the_flags(monkeypatch):
+    monkeypatch.setenv("XLA_FLAGS", "--xla_a=1 --xla_b=2")
+    quick, shipped = cache.key("hover-trim"), cache.key("hover-trim", code=False)
+    monkeypatch.setenv("XLA_FLAGS", "--xla_b=2 --xla_a=1")
+    assert cache.key("hover-trim") == quick  # the same flags in another order
+    monkeypatch.setenv("XLA_FLAGS", "--xla_b=2")
+    assert cache.key("hover-trim") != quick
+    assert cache.key("hover-trim", code=False) == shipped  # data shipped with the package: checked by the tests
+
+
+def test_a_flight_compiled_with_xlas_defaults_agrees_to_rounding(params):
+    """The suite runs under QUICK (conftest.py); the same program compiled with XLA's own settings, as
+    users' flights are, gives the same flight to rounding.  1 nm and 1e-9 rad: the two differ by about
+    1e-17 m here (other fusions round differently), far below what another CPU's rounding could reach."""
+    assert set(QUICK) <= set(os.environ["XLA_FLAGS"].split())
+    plant, trim, vehicle = wingbeat.hover(params)
+    controller = wingbeat.get_controller("mahjoubi2012", params)
+    start = wingbeat.flight_state(controller, vehicle, trim, jnp.zeros(3))
+    inputs, impulse = wingbeat.inputs(params, "target-seek", duration_s=1.0)
+    lowered = jax.jit(wingbeat.rollout).lower(plant, controller, start, inputs, impulse)
+    quick = lowered.compile()(plant, controller, start, inputs, impulse)
+    xla_defaults = lowered.compile({"xla_cpu_use_fusion_emitters": True, "xla_llvm_disable_expensive_passes": False})(
+        plant, controller, start, inputs, impulse)
+    assert np.ptp(np.asarray(quick.position[:, 0])) > 1e-3  # it flies somewhere
+    np.testing.assert_allclose(quick.position, xla_defaults.position, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(quick.angles, xla_defaults.angles, rtol=0, atol=1e-9)
