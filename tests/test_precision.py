@@ -7,7 +7,7 @@ import pytest
 import wingbeat
 from wingbeat.params import with_overrides
 from wingbeat.sim.envs import GymVectorEnv
-from wingbeat.sim.scenarios import fly, fly_batch, make_scenario
+from wingbeat.sim.scenarios import fly, fly_batch, make_scenario, summarize
 
 from tolerances import FLOAT32_M, close_in_float32
 
@@ -22,6 +22,9 @@ def test_a_float32_seek_flies_the_float64_one_and_leaves_float64_untouched(param
     assert single.position.dtype == np.float32 and before.position.dtype == np.float64
     assert not single.crash.any() and np.linalg.norm(single.position[-1]) > 0.1  # it flew towards the target
     close_in_float32(before, single)
+    float32 = wingbeat.flight_setup(with_overrides(params, **FLOAT32))
+    assert summarize(float32, seek, single, 0.0)["precision"] == "float32"  # summary.json says how it was flown
+    assert summarize(wingbeat.flight_setup(params), seek, before, 0.0)["precision"] == "float64"
     for name in ("position", "angles", "k_rot", "psi_0"):  # float32 in the same process changed no float64 bit
         np.testing.assert_array_equal(getattr(before, name), getattr(after, name), err_msg=name)
 

@@ -319,6 +319,7 @@ def summarize(setup: Setup, scenario: Scenario, rec: Record, wall_time: float) -
         "noise_ang_deg": scenario.noise_ang_deg,
         "seed": scenario.seed,
         "hover_trim": _trim_summary(setup.trim),
+        "precision": setup.precision,  # numerics.precision: float32 flights agree with float64 to about 0.02 mm
         **step_sizes(setup),
     }
     if scenario.name in ("hover-takeoff", "target-seek"):
