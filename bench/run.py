@@ -305,6 +305,41 @@ def bench_physical(n=256):
     print(f"  periodic flight within 1.5x of the paper controller's: {_met(single <= 1.5 * base[0] and many <= 1.5 * base[1])}")
 
 
+def bench_compile(n=64):
+    """Compiling against running, under XLA's defaults and under compile_flags.QUICK (what `wingbeat
+    reproduce` and the tests use), the same programs in one run: a 1 s flight of the paper's vehicle, and
+    a batch of wingbeat-physical under its periodic LQG.  Each compiled once (the compile caches off)."""
+    import jax
+    import jax.numpy as jnp
+
+    import wingbeat
+    from wingbeat.compile_flags import QUICK_OPTIONS
+
+    print(f"compile: XLA's defaults against QUICK ({', '.join(QUICK_OPTIONS)}), 1 s target seeks, one compile each")
+    jax.config.update("jax_enable_compilation_cache", False)
+    for label, preset, name, batch in (("paper's wings, one flight", "mahjoubi2012", "mahjoubi2012", 0),
+                                       (f"wingbeat-physical, {n} flights", "wingbeat-physical", "periodic", n)):
+        params = wingbeat.load_params(preset)
+        plant, trim, vehicle = wingbeat.hover(params)
+        controller = wingbeat.get_controller(name, params)
+        start = wingbeat.flight_state(controller, vehicle, trim, jnp.zeros(3))
+        inputs, impulse = wingbeat.inputs(params, "target-seek", duration_s=1.0)
+        fly = wingbeat.rollout
+        if batch:
+            fly = jax.vmap(wingbeat.rollout, in_axes=(None, None, None, 0, None))
+            inputs = jax.tree_util.tree_map(lambda a: jnp.stack([a] * batch), inputs)
+        args = (plant, controller, start, inputs, impulse)
+        lowered = jax.jit(fly).lower(*args)
+        for setting, options in (("XLA defaults", {}), ("QUICK", QUICK_OPTIONS)):
+            begin = time.perf_counter()
+            compiled = lowered.compile(options)
+            compiling = time.perf_counter() - begin
+            jax.block_until_ready(compiled(*args))
+            running = best_of(lambda: jax.block_until_ready(compiled(*args)))
+            print(f"  {label:30s} {setting:12s} compile {compiling:5.2f} s   run {running * 1e3:7.1f} ms")
+    jax.config.update("jax_enable_compilation_cache", True)
+
+
 def bench_waveforms(n=256):
     """What a general (per-wing, split-cycle) stroke costs against the shared sinusoid, same run.
 
@@ -756,6 +791,7 @@ if __name__ == "__main__":
     parser.add_argument("--rl", action="store_true", help="only the environments and the SB3 adapter")
     parser.add_argument("--physical", action="store_true", help="only the periodic design and its flights' cost")
     parser.add_argument("--precision", action="store_true", help="only float32 against float64")
+    parser.add_argument("--compile", action="store_true", help="only compiling under XLA's defaults against QUICK")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
@@ -775,10 +811,12 @@ if __name__ == "__main__":
             bench_physical()
         elif args.precision:
             bench_precision()
+        elif args.compile:
+            bench_compile()
         else:
             bench_processes(tmp, reproduce=not args.no_reproduce)
         if not (args.processes or args.moving_air or args.waveforms or args.averaged or args.flight or args.rl
-                or args.physical or args.precision):
+                or args.physical or args.precision or args.compile):
             os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
             bench_force_map()
             bench_flight()
@@ -788,5 +826,6 @@ if __name__ == "__main__":
             bench_waveforms()
             bench_physical()
             bench_precision()
+            bench_compile()
             bench_study(tmp)
             bench_averaged()

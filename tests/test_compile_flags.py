@@ -8,7 +8,7 @@ import numpy as np
 
 import wingbeat
 from wingbeat import cache
-from wingbeat.compile_flags import QUICK, quick_compile
+from wingbeat.compile_flags import QUICK, QUICK_OPTIONS, quick_compile
 
 
 def test_quick_compile_adds_its_flags_and_keeps_the_users(monkeypatch):
@@ -43,7 +43,7 @@ def test_a_flight_compiled_with_xlas_defaults_agrees_to_rounding(params):
     inputs, impulse = wingbeat.inputs(params, "target-seek", duration_s=1.0)
     lowered = jax.jit(wingbeat.rollout).lower(plant, controller, start, inputs, impulse)
     quick = lowered.compile()(plant, controller, start, inputs, impulse)
-    xla_defaults = lowered.compile({"xla_cpu_use_fusion_emitters": True, "xla_llvm_disable_expensive_passes": False})(
+    xla_defaults = lowered.compile({name: not value for name, value in QUICK_OPTIONS.items()})(
         plant, controller, start, inputs, impulse)
     assert np.ptp(np.asarray(quick.position[:, 0])) > 1e-3  # it flies somewhere
     np.testing.assert_allclose(quick.position, xla_defaults.position, rtol=0, atol=1e-9)

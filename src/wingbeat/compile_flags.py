@@ -19,7 +19,8 @@ from __future__ import annotations
 import os
 import sys
 
-QUICK = ("--xla_cpu_use_fusion_emitters=false", "--xla_llvm_disable_expensive_passes=true")
+QUICK_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_llvm_disable_expensive_passes": True}  # for one program
+QUICK = tuple(f"--{name}={str(value).lower()}" for name, value in QUICK_OPTIONS.items())  # for $XLA_FLAGS
 
 
 def quick_compile() -> bool:
