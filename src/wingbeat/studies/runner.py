@@ -60,7 +60,10 @@ def _client(workers: int | None, scheduler: str | None):
             raise InputError(f"--scheduler: cannot reach a Dask scheduler at {scheduler!r} ({type(exc).__name__})") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
                            preload=[_WORKERS_IGNORE_SIGINT],
-                           silence_logs=logging.ERROR)  # not the workers' warnings about a chunk cancelled by Ctrl-C
+                           # the workers' own logs off: a chunk that fails raises here, from its future, and a
+                           # worker stopped mid-chunk by Ctrl-C would print warnings, or an error with a
+                           # traceback when its heartbeat finds the scheduler already closed
+                           silence_logs=logging.CRITICAL)
     return Client(cluster, set_as_default=False), cluster
 
 
