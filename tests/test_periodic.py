@@ -7,11 +7,13 @@ rolled, and three variants of the vehicle through the same design command.
 
 import math
 
+import jax
 import numpy as np
 import pytest
 import scipy.linalg
 
 import wingbeat
+from wingbeat.analysis import floquet
 from wingbeat.control import periodic as pc
 from wingbeat.control.full_authority import directions, hover_roll, seek_scores
 from wingbeat.errors import InputError
@@ -76,14 +78,24 @@ def physical():
     return params, d
 
 
-def test_the_tick_maps_compose_to_the_stroke_map(physical):
+def test_the_tick_maps_are_one_ticks_derivatives_along_the_orbit(physical):
+    """Each tick's A_i, B_i against central differences of one tick's flow (here the third tick: it starts
+    mid-stroke, where the wings are mid-rotation), and the orbit tick by tick is the flow's own."""
     params, d = physical
-    smap = wingbeat.stroke_jacobians(params)
-    product = np.eye(21)
-    for A in d.maps.A:
-        product = A @ product
-    np.testing.assert_allclose(product, smap.A, rtol=0, atol=1e-8 * np.abs(smap.A).max())
-    np.testing.assert_allclose(d.maps.orbit[0], smap.x, rtol=0, atol=1e-9)  # one Newton solve (to 1e-11), twice
+    setup = wingbeat.flight_setup(params)
+    tick, n, m = 2, 21, 5
+    z = np.concatenate([d.maps.orbit[tick], d.maps.u])
+    h = 1e-6 * (1.0 + np.abs(z))  # central differences: error ~ h^2, rounding ~ 1e-16 / h
+    orbit = np.hstack([d.maps.orbit, np.tile(d.maps.u, (setup.samples, 1))])
+    points = np.concatenate([z + np.diag(h), z - np.diag(h), orbit])  # one compiled batch: x, u and the tick
+    ticks = np.concatenate([np.full(2 * (n + m), tick), np.arange(setup.samples)]).astype(float)
+    one_tick = jax.jit(jax.vmap(lambda z, i: floquet.flow(setup, z[:n], z[n:], ticks=1, start_tick=i)))
+    values = np.asarray(one_tick(points, ticks))
+    fd = ((values[:n + m] - values[n + m:2 * (n + m)]) / (2 * h[:, None])).T  # (n, n + m): [A | B]
+    jac = np.hstack([d.maps.A[tick], d.maps.B[tick]])
+    assert np.abs(fd - jac).max() <= 1e-5 * np.abs(jac).max()
+    # periodic: each tick ends where the next starts, and the last where the first does
+    np.testing.assert_allclose(values[2 * (n + m):], np.roll(d.maps.orbit, -1, axis=0), rtol=0, atol=1e-9)
     assert d.gains.multipliers[0] < 1.0 < pc.cycle_multipliers(d.maps.A).max()
 
 

@@ -130,11 +130,11 @@ def stroke_map(setup, x, u):
     return flow(setup, x, u)
 
 
-def _linearised(setup, vehicle, x, u, joints=None):
+def _tick_linearised(setup, vehicle, x, u, tick, joints=None):
     s = setup._replace(vehicle=vehicle, trim=None)
 
-    def g(a, b):  # the map and the stroke's mean pitch, one vector
-        out, pitch = flow(s, a, b, mean_pitch=True, joints=joints)
+    def g(a, b):  # the state one tick later and the tick's mean pitch, one vector
+        out, pitch = flow(s, a, b, ticks=1, start_tick=tick, mean_pitch=True, joints=joints)
         out = jnp.concatenate([out, pitch[None]])
         return out, out
 
@@ -142,16 +142,33 @@ def _linearised(setup, vehicle, x, u, joints=None):
     return value, A, B
 
 
-def _compiled(setup):
-    """(x, u) -> (P and mean pitch, their Jacobians), traced once ever (``cache.exported_call``: the
-    vehicle is an argument)."""
-    # the step counts and the tick are constants of the trace: they name it
-    joints = fixed_joints(setup)  # constants of the trace too
-    name = f"stroke-map-{setup.samples}-{setup.steps_per_tick}-{setup.substeps}-{setup.controller.dt!r}"
+def tick_program(setup):
+    """(x, u, tick) -> (the state one control tick later and the tick's mean pitch, their Jacobians in x and
+    u): one compiled program for every tick of the stroke (the tick is an argument), traced once ever
+    (``cache.exported_call``: the vehicle is an argument).  The stroke map is composed of it
+    (:func:`linearise`), and so are the periodic design's tick maps: one program to compile, not two."""
+    joints = fixed_joints(setup)  # the step counts, the tick length and the joints are constants of the trace
+    name = f"tick-map-{setup.steps_per_tick}-{setup.substeps}-{setup.controller.dt!r}"
     name += "" if joints is None else f"-split-cycle-{joints[0]!r}-{joints[1]!r}"
-    fn = lambda vehicle, x, u: _linearised(setup, vehicle, x, u, joints)  # noqa: E731
+    fn = lambda vehicle, x, u, tick: _tick_linearised(setup, vehicle, x, u, tick, joints)  # noqa: E731
     jitted = jax.jit(fn)
-    return lambda x, u: [np.asarray(a) for a in cache.exported_call(name, fn, jitted, (setup.vehicle, x, u))]
+    return lambda x, u, tick: [np.asarray(a) for a in cache.exported_call(name, fn, jitted, (setup.vehicle, x, u, float(tick)))]
+
+
+def _stroke_linearised(run, samples: int, x, u):
+    """P(x, u) and the stroke's mean pitch, one vector, with its Jacobians, composed of the ticks' (chain
+    rule): dx_{i+1} = A_i dx_i + B_i du, and the mean pitch the mean of the ticks' (each has the same
+    number of body steps).  The same numbers as differentiating the whole stroke, to rounding."""
+    n = len(x)
+    value, Phi, Gamma = x, np.eye(n), np.zeros((n, len(u)))  # x_i and its derivatives in x_0 and u
+    pitch, dpitch_x, dpitch_u = 0.0, np.zeros(n), np.zeros(len(u))
+    for i in range(samples):
+        out, A, B = run(value, u, i)
+        pitch += out[n] / samples
+        dpitch_x += A[n] @ Phi / samples
+        dpitch_u += (A[n] @ Gamma + B[n]) / samples
+        value, Phi, Gamma = out[:n], A[:n] @ Phi, A[:n] @ Gamma + B[:n]
+    return (np.concatenate([value, [pitch]]), np.vstack([Phi, dpitch_x]), np.vstack([Gamma, dpitch_u]))
 
 
 class StrokeMap(NamedTuple):
@@ -183,18 +200,18 @@ def linearise(setup, hover: bool = True, iterations: int = 10, tol: float = 1e-1
     ``hover=False``: the periodic orbit with the trim command held, which may drift.  Newton from the
     trim's state and command: the trim search only shifts the means each stroke, so its state is near
     an orbit, not on it (on wingbeat-physical P moves its pitch rate by 0.4 rad/s).  Each Newton step
-    reuses the Jacobian the map comes with: one compiled function, traced once ever."""
+    reuses the Jacobian the map comes with, composed tick by tick (:func:`tick_program`)."""
     trim = setup.trim
     u = trim_inputs(setup)
     u0, x0 = u.copy(), np.asarray(state_vector(trim.state))
     x = x0.copy()
     act = input_states(setup)
     x[act] = u  # the actuators at their command (the trim's state already is)
-    run = _compiled(setup)
+    run = tick_program(setup)
     d = list(DYNAMIC)
     n_d = len(d)
     for i in range(iterations + 1):
-        value, A, B = run(x, u)
+        value, A, B = _stroke_linearised(run, setup.samples, x, u)
         r = value[d] - x[d]
         J = A[np.ix_(d, d)] - np.eye(n_d)
         if hover:

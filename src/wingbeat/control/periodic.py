@@ -8,8 +8,9 @@ from the full model itself, with nothing tuned per vehicle:
 1. **The orbit, tick by tick.**  The hovering orbit's state at each of the stroke's N control ticks
    (N = 4 at 100 Hz / 25 Hz), x*_0 ... x*_{N-1}, and the tick-to-tick Jacobians A_i = dx_{i+1}/dx_i,
    B_i = dx_{i+1}/du_i of the 21 states (:data:`floquet.STATE`: body, both wings' pitch, the actuator
-   lags) and the five TI inputs, by ``jax.jacfwd`` through the flights' own integrator.  Their product
-   over a stroke is the stroke map of :func:`wingbeat.analysis.floquet.linearise`.
+   lags) and the five TI inputs, by ``jax.jacfwd`` through the flights' own integrator
+   (:func:`wingbeat.analysis.floquet.tick_program`).  Their product over a stroke is the stroke map of
+   :func:`wingbeat.analysis.floquet.linearise`, which is composed of the same program.
 2. **Periodic LQR** (:func:`periodic_lqr`) on that N-periodic system with three position integrals:
    the cyclic Riccati recursion, iterated to its periodic fixed point.  Weights are tolerances
    (:class:`PeriodicDesign`: 1 cm, 5 cm/s, 1.7 deg; inputs against their actuator box), so that one
@@ -133,29 +134,20 @@ class TickMaps(NamedTuple):
     inputs: tuple = (16, 17, 18, 19, 20)  # where each input's lagged state is in x
 
 
-def _one_tick(setup, vehicle, x, u, tick, joints=None):
-    s = setup._replace(vehicle=vehicle, trim=None)
-    fn = lambda a, b: floquet.flow(s, a, b, ticks=1, start_tick=tick, joints=joints)  # noqa: E731
-    (A, B), out = jax.jacfwd(lambda a, b: (fn(a, b),) * 2, argnums=(0, 1), has_aux=True)(x, u)
-    return out, A, B
-
-
 def tick_maps(setup) -> TickMaps:
     """:class:`TickMaps` of a trimmed setup (its hovering orbit: :func:`floquet.linearise`; a split-cycle
-    setup's over its stroke inputs, :data:`floquet.SPLIT_CYCLE_INPUTS`)."""
+    setup's over its stroke inputs, :data:`floquet.SPLIT_CYCLE_INPUTS`), from the same compiled tick
+    program the stroke map is composed of."""
     smap = floquet.linearise(setup, hover=True)
-    joints = floquet.fixed_joints(setup)  # constants of the trace: they name it
-    name = f"tick-map-{setup.steps_per_tick}-{setup.substeps}-{setup.controller.dt!r}"
-    name += "" if joints is None else f"-split-cycle-{joints[0]!r}-{joints[1]!r}"
-    fn = lambda vehicle, x, u, tick: _one_tick(setup, vehicle, x, u, tick, joints)  # noqa: E731
-    jitted = jax.jit(fn)
+    run = floquet.tick_program(setup)
+    n = len(smap.x)
     x, orbit, As, Bs = smap.x, [], [], []
     for i in range(setup.samples):
         orbit.append(x)
-        out, A, B = (np.asarray(a) for a in cache.exported_call(name, fn, jitted, (setup.vehicle, x, smap.u, float(i))))
-        As.append(A)
-        Bs.append(B)
-        x = out
+        out, A, B = run(x, smap.u, i)
+        As.append(A[:n])  # the last row is the tick's mean pitch: the hover condition, not a state
+        Bs.append(B[:n])
+        x = out[:n]
     return TickMaps(np.array(orbit), np.array(As), np.array(Bs), smap.u, setup.controller.dt,
                     tuple(floquet.input_states(setup)))
 
