@@ -130,3 +130,19 @@ def test_sensitivity_chunks_are_checked_the_same_way(tmp_path):
     messages = []
     assert prepare(tmp_path, config, log=messages.append) == [2]
     assert messages == [f"wingbeat: {path} does not match its checksum ({path.name}.sha256): computing it again"]
+
+
+def test_a_ctrl_c_handler_set_by_someone_else_is_kept_and_the_ctrl_c_remembered():
+    """An interactive shell's own Ctrl-C handler still runs inside a study, and the study still sees the Ctrl-C."""
+    from wingbeat.studies.runner import _latched_sigint
+
+    calls = []
+    shells = lambda signum, frame: calls.append(signum)  # noqa: E731
+    before = signal.signal(signal.SIGINT, shells)
+    try:
+        with _latched_sigint() as hit:
+            signal.raise_signal(signal.SIGINT)
+        assert hit.is_set() and calls == [signal.SIGINT]
+        assert signal.getsignal(signal.SIGINT) is shells  # put back
+    finally:
+        signal.signal(signal.SIGINT, before)

@@ -24,22 +24,26 @@ class Interrupted(KeyboardInterrupt):
 @contextlib.contextmanager
 def _latched_sigint():
     """Ctrl-C raises KeyboardInterrupt as usual, and is remembered (the event yielded): the work still
-    stops if a library swallows the exception (Python drops one raised inside a ``__del__``)."""
+    stops if a library swallows the exception (Python drops one raised inside a ``__del__``).  A handler
+    someone else set (an interactive shell's) is kept, and called after the event is set."""
     hit = threading.Event()
+    main = threading.current_thread() is threading.main_thread()  # signals reach only the main thread
+    previous = signal.getsignal(signal.SIGINT) if main else None
 
     def handler(signum, frame):
         hit.set()
+        if previous is not signal.default_int_handler:
+            return previous(signum, frame)
         raise KeyboardInterrupt
 
-    ours = threading.current_thread() is threading.main_thread() and \
-        signal.getsignal(signal.SIGINT) is signal.default_int_handler  # not where someone else handles it
+    ours = main and callable(previous)  # not SIG_IGN, SIG_DFL or None (a handler not set from Python): left alone
     if ours:
         signal.signal(signal.SIGINT, handler)
     try:
         yield hit
     finally:
         if ours:
-            signal.signal(signal.SIGINT, signal.default_int_handler)
+            signal.signal(signal.SIGINT, previous)
 
 
 # Run in each local worker process: Ctrl-C at a terminal reaches the whole process group, and the
@@ -113,3 +117,5 @@ def run_pieces(work, config_json: str, todo: list[int], client, cluster, on_done
                 _close(client, cluster, futures, abandon=True)
             raise
         _close(client, cluster, futures, abandon=False)
+        if interrupted.is_set():  # a Ctrl-C whose exception the closing swallowed: still an interruption
+            raise KeyboardInterrupt
