@@ -27,6 +27,12 @@ def whole(tmp_path_factory):
     return folder
 
 
+# Ctrl-C as a terminal's foreground job gets it: a suite started in the background (`make test &`, some CI
+# runners) passes SIGINT on ignored, and a process that inherits it ignored rightly keeps ignoring it
+FOREGROUND = [sys.executable, "-c", "import os, signal, sys; signal.signal(signal.SIGINT, signal.SIG_DFL); "
+                                    "os.execvp(sys.argv[1], sys.argv[1:])"]
+
+
 def _cli(*args):
     return [sys.executable, "-m", "wingbeat", *args]
 
@@ -45,8 +51,8 @@ def test_ctrl_c_stops_a_dask_study_at_once_and_the_resumed_study_exits_with_the_
     command = ARGS + ["--out", str(out), "--workers", "2"]
     # its own process group, as a terminal's foreground job; niced, with its Dask workers, so that on a machine
     # loaded by the other xdist worker this process still looks for the first chunk while most are to do
-    proc = subprocess.Popen(["nice", "-n", "10", *_cli(*command)], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                            text=True, start_new_session=True)
+    proc = subprocess.Popen([*FOREGROUND, "nice", "-n", "10", *_cli(*command)], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, start_new_session=True)
     deadline = time.time() + 240
     while not _chunks(out) and proc.poll() is None and time.time() < deadline:
         time.sleep(0.02)
