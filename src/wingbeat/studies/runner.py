@@ -63,6 +63,9 @@ def _client(workers: int | None, scheduler: str | None):
         except Exception as exc:  # refused, timed out, not a scheduler (garbage handshake): all the address's fault
             raise InputError(f"--scheduler: cannot reach a Dask scheduler at {scheduler!r} ({type(exc).__name__})") from None
     cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None,
+                           # no dashboard; the scheduler's own HTTP server on a free port, not 8787: a second
+                           # study on the machine would otherwise warn that the port is taken
+                           scheduler_kwargs={"dashboard_address": ":0"},
                            preload=[_WORKERS_IGNORE_SIGINT],
                            # the workers' own logs off: a chunk that fails raises here, from its future, and a
                            # worker stopped mid-chunk by Ctrl-C would print warnings, or an error with a
