@@ -11,7 +11,9 @@ $(STAMP): pyproject.toml requirements.lock
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
 	$(BIN)/python -m pip install --quiet -r requirements.lock
-	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e . || \
+	@# offline first, with the venv's own setuptools; an old one (Python 3.11's: no editable wheels without
+	@# `wheel`) fails quietly, and the build-isolated install that follows says what goes wrong, if anything
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e . > /dev/null 2>&1 || \
 		$(BIN)/python -m pip install --quiet --no-deps -e .
 	touch $(STAMP)
 
