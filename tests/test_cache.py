@@ -8,11 +8,18 @@ import sys
 import jax
 import xarray as xr
 
-# One process runs the CLI's `forces`, then `fly`, counting every XLA compilation (those that JAX's
-# persistent cache answers too: the count does not depend on the cache) and every trim solve.
+# One process compiles a cycle average through the Python API, then runs the CLI's `forces`, then `fly`,
+# counting every XLA compilation (those that JAX's persistent cache answers too: the count does not depend
+# on the cache), the persistent cache's hits and every trim solve.
 SCRIPT = """
 import json, sys
 import jax
+import wingbeat
+hits = []
+jax.monitoring.register_event_listener(
+    lambda event, **kw: hits.append(event) if event == "/jax/compilation_cache/cache_hits" else None)
+lift = jax.jit(lambda k: wingbeat.cycle_average(wingbeat.load_params(), k, 0.0).lift)(1.4e-3)  # before any trim
+average_hits = len(hits)
 from wingbeat.sim import trim as F
 from wingbeat.cli import main
 from wingbeat.params import load_params
@@ -31,7 +38,7 @@ for name, argv in (("forces", ["forces", "--k-rot", "1.4e-3", "--psi0", "-15", "
     counts[name] = len(compiles)
 heavy = sorted(m for m in ("xarray", "dask", "scipy.integrate") if m in sys.modules)  # not needed on the path
 trim = F._trim_json(F.setup(load_params(sets=[CHANGE])).trim)
-print(json.dumps({"compiles": counts, "solves": len(solves), "trim": trim, "heavy": heavy}))
+print(json.dumps({"compiles": counts, "solves": len(solves), "trim": trim, "heavy": heavy, "average_hits": average_hits}))
 """
 
 
@@ -48,6 +55,9 @@ def test_second_process_reuses_the_trim_and_compiles_as_few(tmp_path):
     assert first["solves"] == 1 and list((tmp_path / "cache" / "trim").glob("*.json"))
     second = _run(tmp_path / "cache", tmp_path / "b")
     assert second["solves"] == 0  # read from the cache
+    # a program compiled before anything asked for a trim is kept too (once, the cache was switched on by
+    # the trim and force-map entry points only, and a script of cycle averages compiled them every run)
+    assert first["average_hits"] == 0 and second["average_hits"] >= 1
     assert first["heavy"] == ["scipy.integrate"] and second["heavy"] == []  # the planform's integrals are cached too
     assert second["trim"] == first["trim"]  # every float, exactly: the second process reads the first's
     a, b = (xr.load_dataset(tmp_path / d / "trajectory.nc") for d in "ab")

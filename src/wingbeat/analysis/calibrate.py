@@ -74,7 +74,6 @@ def _residuals_jacobian(base, weight, log_jb, **numerics):
 def _compiled(base, weight: float, steps: int, cycles: int, tol: float):
     """The residuals and their Jacobian as functions of log(J_psi), log(b_psi), compiled once per model
     (traced once, ever: the model is an argument, :func:`wingbeat.cache.exported_call`)."""
-    cache.use_compilation_cache()
     numerics = {"steps": steps, "cycles": cycles, "tol": tol}
 
     def compiled(name, fn):

@@ -29,7 +29,6 @@ def _numerics(params: Params, model, k_max: float) -> dict:
 def _periodic(params: Params, k_rot: float, psi0_deg: float):
     """Checked joint setting -> (model, numerics, PeriodicState); a non-finite state is a divergence."""
     check_joint_setting(k_rot, psi0_deg)
-    cache.use_compilation_cache()
     model = wing_model(params)
     num = _numerics(params, model, k_rot)
     steps, cycles = num["steps"], num["max_cycles"]
@@ -83,7 +82,6 @@ def force_map(params: Params, k_rot, psi0_deg, chunk_rows: int = 8, progress: bo
         check_stiffness(float(k))
     for p in psi0_deg:
         check_set_point(float(p))
-    cache.use_compilation_cache()
     model = wing_model(params)
     psi0 = jnp.radians(jnp.asarray(psi0_deg))
     num = _numerics(params, model, float(k_rot.max()))
@@ -155,7 +153,6 @@ def stroke_map(params: Params, split, amplitude_deg, k_rot: float, psi0_deg: flo
     for value in amplitude_deg:
         check_amplitude(float(value))
     check_joint_setting(k_rot, psi0_deg)
-    cache.use_compilation_cache()
     base = wing_model(params)
     fastest = base._replace(phi_0=math.radians(amplitude_deg.max()), split=float(min(split.min(), 1 - split.max())))
     num = _numerics(params, fastest, k_rot)

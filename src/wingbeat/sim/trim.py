@@ -384,7 +384,6 @@ def setup(params: Params, trimmed: bool = True, scheme: str = "tunable-impedance
     if scheme == "split-cycle" and not params.stroke.sinusoidal:
         raise InputError("stroke.split_cycle, stroke.amplitude_offset_deg, stroke.split_offset: must keep their defaults "
                          "(0.5, 0, 0) on the split-cycle vehicle, whose controller commands each wing's stroke shape")
-    cache.use_compilation_cache()
     vm = vehicle_model(params)
     samples = samples_per_cycle(params)
     sc = params.split_cycle
