@@ -1,6 +1,8 @@
 """The reproduction's and the suite's compiler settings (wingbeat/compile_flags.py)."""
 
 import os
+import subprocess
+import sys
 
 import jax
 import jax.numpy as jnp
@@ -20,6 +22,29 @@ def test_quick_compile_adds_its_flags_and_keeps_the_users(monkeypatch):
     assert flags[2:] == [f for f in QUICK if not f.startswith("--xla_cpu_use_fusion_emitters")]
     assert quick_compile()  # nothing left to add
     assert os.environ["XLA_FLAGS"].split() == flags
+
+
+# every module of the package imported, then quick_compile(): it still applies (the import computed nothing)
+IMPORT_ALL = """
+import importlib, pkgutil, sys
+import wingbeat
+from wingbeat.compile_flags import quick_compile
+optional = ("wingbeat.__main__", "wingbeat.sim.sb3")  # the command line itself; Stable-Baselines3 (an extra)
+names = [m.name for m in pkgutil.walk_packages(wingbeat.__path__, "wingbeat.") if m.name not in optional]
+for name in names:
+    importlib.import_module(name)
+print(len(names), quick_compile())
+"""
+
+
+def test_importing_the_package_starts_no_jax_backend():
+    """So quick_compile() may come after the imports (XLA reads its flags when JAX first computes):
+    no module makes a JAX array when it is imported."""
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
+    done = subprocess.run([sys.executable, "-c", IMPORT_ALL], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    count, applied = done.stdout.split()
+    assert int(count) > 40 and applied == "True"
 
 
 def test_what_compiled_code_computed_is_cached_under_the_flags(monkeypatch):

@@ -376,7 +376,7 @@ def reproduce(out: Annotated[Path, typer.Option("--out", help="results folder")]
     _writable(out / "report.md")
     from .compile_flags import quick_compile
 
-    quick_compile()  # before the modules that start JAX are imported
+    quick_compile()  # before JAX first computes
     from .report.reproduce import default_jobs, run
 
     run(out, log=lambda msg: typer.echo(msg, err=True), jobs=default_jobs() if jobs is None else jobs)

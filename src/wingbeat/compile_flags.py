@@ -27,7 +27,7 @@ def quick_compile() -> bool:
     """Add :data:`QUICK` to ``$XLA_FLAGS``, for this process and those it starts (a flag the user set
     there is kept as set).  XLA reads the variable when JAX first computes: if it has already, this
     process keeps its settings and only the processes it starts get the flags; returns False then.
-    (Call it before importing the package's modules: some make arrays when imported, which starts JAX.)"""
+    (Importing the package's modules computes nothing, so it may come after them: a test checks.)"""
     current = os.environ.get("XLA_FLAGS", "")
     named = {flag.split("=")[0] for flag in current.split()}
     added = [flag for flag in QUICK if flag.split("=")[0] not in named]

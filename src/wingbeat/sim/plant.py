@@ -26,6 +26,7 @@ from typing import Any, NamedTuple
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from jax import lax
 
 from ..physics.body import euler_zxy, rotation_matrix
@@ -80,7 +81,9 @@ def no_impulse() -> Impulse:
     return Impulse(jnp.zeros(()), jnp.zeros(()), jnp.zeros(3), jnp.zeros(3))
 
 
-NO_IMPULSE = no_impulse()  # float64; a flight given no impulse (None) makes its own, in its precision
+# float64 (numpy: importing the package starts no JAX backend, so XLA's flags can still be set after it);
+# a flight given no impulse (None) makes its own, in its precision
+NO_IMPULSE = Impulse(np.zeros(()), np.zeros(()), np.zeros(3), np.zeros(3))
 
 
 @jax.tree_util.register_dataclass

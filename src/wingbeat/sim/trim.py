@@ -155,7 +155,7 @@ def _periodic_hover(vm: VehicleModel, h, period, command: Command, wing_state, n
     return state, drifts[-1]
 
 
-TRIM_SCALE = jnp.array([1e-3, 1.0, 1.0])  # (k_rot, beta, psi_0) in units of similar size for the Newton steps
+TRIM_SCALE = np.array([1e-3, 1.0, 1.0])  # (k_rot, beta, psi_0) in units of similar size for the Newton steps
 TRIM_FD_STEP = 1e-7  # finite-difference step of the hover trim's Jacobian, in those units
 
 
