@@ -26,7 +26,7 @@ def test_quick_compile_adds_its_flags_and_keeps_the_users(monkeypatch):
 
 # every module of the package imported, then quick_compile(): it still applies (the import computed nothing)
 IMPORT_ALL = """
-import importlib, pkgutil, sys
+import importlib, pkgutil
 import wingbeat
 from wingbeat.compile_flags import quick_compile
 optional = ("wingbeat.__main__", "wingbeat.sim.sb3")  # the command line itself; Stable-Baselines3 (an extra)
