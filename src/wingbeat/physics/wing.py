@@ -29,9 +29,7 @@ from ..params import Params
 from .planform import Planform, blade_element_constants
 
 # Every program the package compiles evaluates a wing (a cycle average, a flight: physics/vehicle.py imports
-# this module), so JAX's persistent compilation cache is switched on here, when it is first imported.  It was
-# on only from the trim and force-map entry points: a script that compiled through cycle_average or a
-# rollout first (examples/model_form.py) compiled those programs again every run.
+# this module), so JAX's persistent compilation cache is switched on here, whatever the entry point.
 use_compilation_cache()
 
 
