@@ -62,3 +62,15 @@ def test_the_forces_answer_cache_tells_every_argument_apart(tmp_path, monkeypatc
         assert (out["k_rot"], out["psi0"]) == (k, psi0)
         assert b_psi is None or out["b_psi"] == b_psi
     assert len(asked) == len(questions) and len({a for a in asked}) == len(questions)  # the second round: cached
+
+
+def test_the_shipped_trims_key_ignores_comments_and_blank_lines_but_not_code():
+    """A comment or blank line added to a trim source keeps the shipped trim in use; any change of the
+    code (a digit, a name, a string, a docstring) does not.  A '#' inside a string is code."""
+    from wingbeat.sim.trim import code_without_comments
+
+    code = 'def f(x):\n    """Lift."""\n    return 2 * x + len("#1")\n'
+    commented = '# heading\r\n\r\ndef f(x):  # why\r\n    """Lift."""\r\n    # a step\r\n    return 2 * x + len("#1")  \r\n'
+    assert code_without_comments(commented) == code_without_comments(code)
+    for edit in ('2 * x', '3 * x'), ('x +', 'y +'), ('"#1"', '"#2"'), ('Lift', 'Thrust'):
+        assert code_without_comments(code.replace(*edit)) != code_without_comments(code), edit

@@ -207,11 +207,11 @@ def test_noise_is_a_pure_function_of_the_seed(setup):
     np.testing.assert_array_equal(clean.measured_position, clean.position)  # noise only in what is measured (x + 0 = x)
 
 
-@pytest.mark.source_guard  # fails on any edit of a trim source: not a physics check (tools/mutants.py skips it)
+@pytest.mark.source_guard  # fails on any code edit of a trim source: not a physics check (tools/mutants.py skips it)
 def test_the_shipped_trim_is_what_the_code_solves(params, monkeypatch, tmp_path):
     """wingbeat/presets/trims.json saves a newcomer's first flight the trim solve.  It must be what
-    solve_trim gives now: if this fails, the default preset or a module of flight.TRIM_SOURCES
-    changed; run `make trims` and commit the file."""
+    solve_trim gives now: if this fails, the default preset or the code of a module of
+    trim.TRIM_SOURCES (comments do not count) changed; run `make trims` and commit the file."""
     s = F.setup(params, trimmed=False)
     shipped = F.shipped_trims().get(F.shipped_trim_key(s, params))
     assert shipped is not None, ("no shipped trim for the default preset and today's trim sources: run `make trims` "

@@ -192,7 +192,7 @@ def check_patterns(mutants) -> list[str]:
 def run_tests(tree: Path, tests, env) -> tuple[int, str]:
     """pytest's exit status and what to report: the first failing test's id, else its last line.
 
-    Tests marked ``source_guard`` fail on any edit of the source they guard (the shipped trim's), so
+    Tests marked ``source_guard`` fail on any code edit of the source they guard (the shipped trim's), so
     they would count every mutant there as caught: they are not run."""
     cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-m", "not source_guard", *tests]
     try:

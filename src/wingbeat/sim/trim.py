@@ -328,13 +328,30 @@ def shipped_trims() -> dict:
         return {}
 
 
+def code_without_comments(source: str) -> str:
+    """Python source without its comments and blank lines, the rest as written: what a shipped trim's
+    key hashes, so that editing a comment in a trim source does not call for `make trims`.  (Not
+    ``ast.dump``: its text changes between Python versions, and the key must not.)"""
+    import io
+    import tokenize
+
+    lines = source.splitlines()
+    for tok in reversed(list(tokenize.generate_tokens(io.StringIO(source).readline))):
+        if tok.type == tokenize.COMMENT:  # a comment never spans lines
+            (row, start), (_, end) = tok.start, tok.end
+            lines[row - 1] = lines[row - 1][:start] + lines[row - 1][end:]
+    return "\n".join(line.rstrip() for line in lines if line.strip())
+
+
 def shipped_trim_key(s: Setup, params: Params) -> str:
-    """What a shipped trim is filed under: every parameter, the step counts and the source of the
-    modules that compute it (``TRIM_SOURCES``), not the package's other files or version."""
+    """What a shipped trim is filed under: every parameter, the step counts and the code of the
+    modules that compute it (``TRIM_SOURCES``, comments left out), not the package's other files or
+    version."""
     import hashlib
 
-    source = hashlib.sha256(b"".join((Path(__file__).parents[1] / f"{m}.py").read_bytes() for m in TRIM_SOURCES))
-    return cache.key(*_trim_parts(s, params), source.hexdigest(), code=False)
+    folder = Path(__file__).parents[1]
+    code = "\n".join(code_without_comments((folder / f"{m}.py").read_text(encoding="utf-8")) for m in TRIM_SOURCES)
+    return cache.key(*_trim_parts(s, params), hashlib.sha256(code.encode()).hexdigest(), code=False)
 
 
 def write_shipped_trims() -> None:
