@@ -91,7 +91,11 @@ def test_the_pitch_equation_carries_the_added_mass_moment():
     f_am, m_am = added_mass_forces(model.form.added_mass, math.sin(psi), math.cos(psi), psi_dot, psi_ddot, phi_dot, phi_ddot)
     torque = model.z_cop * f.normal - model.b * psi_dot - k * (psi - psi0) + m_am
     assert math.isclose(model.J * float(psi_ddot), float(torque), rel_tol=1e-9, abs_tol=1e-9 * abs(float(m_am)))  # terms cancel
+    # the air's force acts along the wing normal n = (cos psi, sin psi) in (s, z): on F_N, and on lift and thrust by n
+    assert math.isclose(float(total.normal), float(f.normal + f_am), rel_tol=FORMULA)
+    assert float(total.tangential) == float(f.tangential)
     assert math.isclose(float(total.lift), float(f.lift + f_am * math.sin(psi)), rel_tol=FORMULA)
+    assert math.isclose(float(total.thrust), float(f.thrust + f_am * math.cos(psi)), rel_tol=FORMULA)
 
 
 def test_the_vehicle_sees_the_stroke_acceleration_with_its_lagged_bias():

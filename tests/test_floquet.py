@@ -65,5 +65,29 @@ def test_the_least_stable_mode_grows_as_flown(physical):
     u, _, _ = np.linalg.svd(deviation, full_matrices=False)
     z = u[:, :2].T @ deviation
     fit = z[:, 1:] @ np.linalg.pinv(z[:, :-1])
-    growth = np.log(np.abs(np.linalg.eigvals(fit))).max() / smap.period
+    # the stroke period from the preset, not from the map, so that a wrong period in both cannot cancel
+    period = 1.0 / load_params("wingbeat-physical").stroke.frequency_hz
+    assert smap.period == pytest.approx(period, rel=1e-12)
+    mu = max(np.linalg.eigvals(fit), key=abs)
+    growth = np.log(abs(mu)) / period
     assert abs(growth - worst.growth_rate) <= 0.1 * worst.growth_rate, (growth, worst.growth_rate)
+    # and it oscillates as flown: the fitted multiplier's angle per stroke (a complex pair: 18 rad/s, 0.46 rad a stroke)
+    assert abs(worst.frequency) > 1.0
+    assert abs(abs(np.angle(mu)) / period - abs(worst.frequency)) <= 0.1 * abs(worst.frequency), (mu, worst.frequency)
+
+
+def test_modes_give_the_growth_rate_and_frequency_of_known_eigenvalues():
+    """A constructed linear model with eigenvalues sigma +- i omega (and decaying reals): the modes'
+    growth rates are sigma and the decays, the pair's frequencies +omega and -omega (omega T < pi: no aliasing)."""
+    sigma, omega, period = 3.9, 18.5, 0.04
+    n = len(floquet.AVERAGED_STATE)
+    A = np.diag(-np.arange(5.0, 5.0 + n))
+    u, v = (floquet.AVERAGED_STATE.index(name) for name in ("u", "v"))
+    A[np.ix_([u, v], [u, v])] = [[sigma, omega], [-omega, sigma]]
+    modes = floquet.averaged_modes(A, period)
+    pair = modes[:2]
+    assert [m.growth_rate for m in pair] == pytest.approx([sigma, sigma], rel=1e-12)
+    assert sorted(m.frequency for m in pair) == pytest.approx([-omega, omega], rel=1e-12)
+    assert all(abs(m.frequency) < 1e-12 for m in modes[2:])
+    decays = [A[j, j] for j in (floquet.AVERAGED_STATE.index(floquet.STATE[i]) for i in floquet.BODY) if j not in (u, v)]
+    assert [m.growth_rate for m in modes[2:]] == pytest.approx(sorted(decays, reverse=True), rel=1e-12)

@@ -39,8 +39,12 @@ ACT = Actuators((3e-3, 2e-3), (0.1, -0.2), 0.05, 0.3)
 PITCH = ((0.3, 20.0), (-0.5, -40.0))
 
 
-@pytest.mark.parametrize("t", [0.0, 0.003, 0.011, 0.027])
-def test_body_relative_at_rest_in_still_air_is_the_papers_form(params, relative, t):
+@pytest.mark.parametrize("form", [{}, {"aero.model": "dickinson1999"}], ids=["mahjoubi2012", "dickinson1999"])
+@pytest.mark.parametrize("t", [0.0, 0.003, 0.011, 0.027])  # both half-strokes: u . n of either sign
+def test_body_relative_at_rest_in_still_air_is_the_papers_form(params, form, t):
+    """The blade elements in still air sum to the stroke-relative closed form, with each aerodynamic form."""
+    params = with_dotted(params, form)
+    relative = with_dotted(params, {"aero.body_relative": True})
     paper = _leaves(pitch_and_wrench(vehicle_model(params), t, PITCH, ACT))
     still = _leaves(pitch_and_wrench(vehicle_model(relative), t, PITCH, ACT, AirMotion((0.0,) * 3, (0.0,) * 3)))
     # two formulas, the same numbers: measured 3e-16 of the largest component apart
@@ -99,6 +103,20 @@ def test_passive_damping_emerges_and_matches_the_counter_force_estimate(physical
     assert d.force_velocity[0, 0] == pytest.approx(estimate["dFx_du"], rel=0.15)
     assert d.force_velocity[1, 1] == pytest.approx(estimate["dFy_dv"], rel=0.15)
     assert d.moment_rate[0, 0] == pytest.approx(estimate["dMx_dp"], rel=0.15)
+    # the couplings, each block where it belongs: central differences of the mean wrench in u and in q
+    import jax
+
+    from wingbeat.analysis.stability import mean_wrench
+
+    e_v, e_w = 1e-4, 1e-3
+    points = jnp.array([[e_v, 0, 0, 0, 0, 0], [-e_v, 0, 0, 0, 0, 0], [0, 0, 0, 0, e_w, 0], [0, 0, 0, 0, -e_w, 0]])
+    force, moment = (np.asarray(a) for a in
+                     jax.jit(jax.vmap(lambda x: mean_wrench(physical, x[:3], x[3:])))(points))
+    by_u = (force[0] - force[1]) / (2 * e_v), (moment[0] - moment[1]) / (2 * e_v)
+    by_q = (force[2] - force[3]) / (2 * e_w), (moment[2] - moment[3]) / (2 * e_w)
+    for got, fd in ((d.force_velocity[:, 0], by_u[0]), (d.moment_velocity[:, 0], by_u[1]),
+                    (d.force_rate[:, 1], by_q[0]), (d.moment_rate[:, 1], by_q[1])):
+        np.testing.assert_allclose(got, fd, rtol=0, atol=1e-3 * np.abs(fd).max())  # smooth in v, omega: error ~ e^2
 
 
 def test_physical_inertia_is_a_rigid_bodys_and_the_stated_geometrys():

@@ -26,6 +26,24 @@ def test_the_presets_variant_flies_section_7():
     assert out["successes"] in (0, 1, 2) and out["success_rate"] == out["successes"] / 2 and out["crashed"] == 0
 
 
+def test_the_noisy_seeks_fly_section_7_4s_noise_and_the_configured_seeds(monkeypatch):
+    """Section 7.4's noise is 2 mm of position and 1 deg of angle noise (the paper's text); each seed its own."""
+    from wingbeat.sim import scenarios
+
+    class Flown(Exception):
+        pass
+
+    def capture(setup, batch, **_):
+        raise Flown(batch)
+
+    monkeypatch.setattr(scenarios, "fly_batch", capture)
+    with pytest.raises(Flown) as flown:
+        run_variant(make_config(seeds=3).model_dump_json(), 0)
+    noisy = flown.value.args[0][2:]
+    assert [(sc.name, sc.noise_pos_mm, sc.noise_ang_deg) for sc in noisy] == [("target-seek", 2.0, 1.0)] * 3
+    assert len({sc.seed for sc in noisy}) == 3
+
+
 def test_variants_on_disk_are_not_recomputed(tmp_path):
     config = make_config(seeds=10)
     rng = np.random.default_rng(1)

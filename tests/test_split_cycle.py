@@ -204,6 +204,26 @@ def test_periodic_cycle_power_is_the_aerodynamic_power():
     assert float(jnp.mean(cp.aero)) > 0 and abs(float(jnp.mean(cp.power) - jnp.mean(cp.aero))) < 1e-12
 
 
+def test_the_stroke_maps_power_columns_are_the_cycles_mean_positive_mean_and_peak():
+    """wingbeat.analysis.forcemap.stroke_map's power columns against the periodic cycle's power series,
+    reduced here: the mean, the mean of its positive part (no regeneration) and its peak.  Near each
+    reversal the decelerating stroke's inertia gives power back, so the positive mean exceeds the mean."""
+    from wingbeat.analysis.forcemap import stroke_map
+    from wingbeat.physics.wing import stable_steps
+
+    k = 4.12e-3
+    ds = stroke_map(PARAMS, [0.5], [60.0], k, progress=False)  # one point: the default wing's own stroke
+    steps = stable_steps(MODEL, k, PARAMS.numerics.steps_per_cycle)
+    st = periodic_state(MODEL, k, 0.0, steps=steps)
+    power = np.asarray(PW.cycle_power(MODEL, PW.stroke_arms(PARAMS), k, 0.0, st.state, steps).power) / PARAMS.weight
+    assert power.min() < 0 < power.max()
+    expected = {"mean": power.mean(), "positive": np.maximum(power, 0.0).mean(), "peak": power.max()}
+    for name, value in expected.items():
+        got = float(ds[f"{name}_stroke_power_per_weight"].values[0, 0])
+        assert math.isclose(got, value, rel_tol=1e-9), (name, got, value)  # the same cycle, two programs
+    assert expected["positive"] > expected["mean"] * (1 + 1e-6)
+
+
 def test_muscle_power_is_spring_force_times_input_rate():
     """Holding a joint costs no mechanical power; stiffening it works against both springs (Eqs 1-14)."""
     j = PARAMS.joint

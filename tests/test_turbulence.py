@@ -85,6 +85,8 @@ def test_hover_in_temporal_turbulence_has_the_dryden_variance_and_correlation_ti
     dt, duration = 0.05, 20000.0
     sweep = math.sqrt(sum(s * s for s in SIGMA) / 3)
     assert sweeping_speed((0.0, 0.0, 0.0), SIGMA) == pytest.approx(sweep, rel=1e-15)
+    # with a mean wind W: V = sqrt(|W|^2 + sigma^2); by hand, |(3, 4, 0)|^2 = 25 and sigma (1, 2, 2) has rms^2 = 3
+    assert sweeping_speed((3.0, 4.0, 0.0), (1.0, 2.0, 2.0)) == pytest.approx(math.sqrt(28.0), rel=1e-15)
     t = jnp.arange(0.0, duration, dt)
     levels = (math.exp(-1), math.exp(-1) / 2, math.exp(-1) / 2)
     seen = {}

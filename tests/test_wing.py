@@ -141,6 +141,22 @@ def test_same_inputs_same_numbers(params):
     assert a == b  # one program on the same inputs (or read back from the cache): to the bit
 
 
+def test_stable_steps_keep_rk4_inside_its_stability_region():
+    """The step count puts h |lambda| at or below 2.5 (RK4's real-axis limit is 2.785) for the pitch's
+    linearisation at peak stroke rate, at k = 0 and k_max, and is a multiple of 4, worked out here by hand."""
+    p = load_params("mahjoubi2012-printed")
+    for J, k_max in ((1e-10, 1.11e-2), (3e-10, 4e-3), (1e-9, 1.11e-2)):
+        model = wing_model(with_overrides(p, wing={"J_psi": J}))
+        rate = model.phi_0 * model.omega  # split 0.5: the peak stroke rate
+        k_aero = model.z_cop * model.K_trs * model.C_N_max * rate**2
+        b = model.b + model.z_cop * model.K_rot * rate
+        lam = max(abs(r) for k in (0.0, k_max) for r in np.roots([J, b, k + k_aero]))  # J s^2 + b s + k = 0
+        least = 2 * math.pi / model.omega * lam / 2.5  # steps per cycle that keep h |lambda| <= 2.5
+        steps = stable_steps(model, k_max, 8)
+        assert steps % 4 == 0 and least <= steps < least + 4, (J, steps, least)
+    assert stable_steps(wing_model(load_params()), 1e-3, 4000) == 4000  # never fewer than asked for
+
+
 @pytest.mark.parametrize("k", [1e-4, 2e-2])
 def test_stiffness_range_ends_are_stable(params, k):
     r = point_forces(params, k, 45.0)
