@@ -124,14 +124,18 @@ def test_a_bad_form_names_its_parameter():
     assert load_params(sets=["aero.added_mass=true"]).aero.added_mass is True
 
 
-def _results(noisy, k_star):
-    """A model-form summary as compute() writes it, with made-up numbers."""
+def _results(noisy, k_star, **per_variant):
+    """A model-form summary as compute() writes it, with made-up numbers (``per_variant``: a field's four values)."""
     flights = lambda reached: {"takeoff_settled_s": 3.0, "seek_arrival_s": 4.0, "seek_final_error_m": 0.01,  # noqa: E731
                                "perturbation_arrival_s": 4.0, "crashed": [], "noisy_reached": reached}
-    return {"seeds": 4, "variants": [
+    out = {"seeds": 4, "variants": [
         {"model": m, "added_mass": a, "k_rot": 4e-3, "beta_deg": 6.0, "psi0_deg": 0.5, "k_star": k, "lift_nominal": 0.52,
          "lift_kmax": 0.2, "mahjoubi2012": flights(n), "full-authority": flights(4)}
         for (m, a), n, k in zip(model_form.VARIANTS, noisy, k_star)]}
+    for field, values in per_variant.items():
+        for variant, value in zip(out["variants"], values):
+            variant[field] = value
+    return out
 
 
 def test_the_verdicts_follow_the_numbers():
@@ -142,3 +146,16 @@ def test_the_verdicts_follow_the_numbers():
     k_star = next(v for k, v in lines.items() if k.startswith("- k* is"))
     assert "yes / yes / no / yes" in k_star and "not robust" in k_star
     assert "**robust to model form**" in next(v for k, v in lines.items() if "full-authority" in k and "7.4" in k)
+
+
+def test_each_aerodynamic_verdict_reads_its_own_numbers():
+    """The force-map verdicts, yes or no per variant, worked out by hand from made-up numbers on both sides
+    of each threshold: lift at 3.7e-3 above 0.5 weights, at k_max below 0.5, and k_trim above k*."""
+    text = model_form.text(_results((4, 4, 4, 4), (1.4e-3, 1.45e-3, 1.5e-3, 1.3e-3), k_rot=(2e-3, 1e-3, 4e-3, 1.2e-3),
+                                    lift_nominal=(0.52, 0.48, 0.6, 0.501), lift_kmax=(0.2, 0.55, 0.3, 0.499)))
+    lines = {line.split(":")[0]: line for line in text.splitlines() if line.startswith("- ")}
+    expected = {"- the nominal stiffness": "yes / no / yes / yes", "- the stiffest joint": "yes / no / yes / yes",
+                "- hover needs a stiffer joint": "yes / no / yes / no"}
+    for start, verdicts in expected.items():
+        line = next(v for k, v in lines.items() if k.startswith(start))
+        assert f": {verdicts}." in line and "not robust" in line, line

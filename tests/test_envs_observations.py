@@ -61,3 +61,20 @@ def test_the_agent_sees_the_features_over_their_documented_scales_clipped(env):
     features, obs = np.asarray(env._features(far)), np.asarray(env._observe(far))
     np.testing.assert_allclose(obs[1:], features[1:] / OBS_SCALE[1:], rtol=1e-12)
     assert obs[0] == OBS_BOUND and features[0] / OBS_SCALE[0] > OBS_BOUND
+
+
+def test_the_reward_terms_are_their_documented_forms(params):
+    """effort = 1 - |a|^2 / 5: 0 at a corner of the action box, 0.75 at half of it; distance =
+    1 / (1 + (d / 0.1 m)^2), by hand from the state the step returns.  One term each, so the reward is it."""
+    from wingbeat.sim.envs import POSITION_SCALE
+
+    assert POSITION_SCALE == 0.1  # the documented scale (docs/api.md, the reward table)
+    for terms, action, expected in (({"effort": 1.0}, np.ones(5), lambda s: 0.0),
+                                    ({"effort": 1.0}, np.full(5, -0.5), lambda s: 0.75),
+                                    ({"distance": 1.0}, np.zeros(5), lambda s: 1.0 / (1.0 + (np.linalg.norm(
+                                        np.asarray(s.target) - np.asarray(s.flight.vehicle.body.position)) / 0.1) ** 2))):
+        env = FlightEnv(params, "target-seek", reward=terms)
+        state, _ = env.reset(jax.random.PRNGKey(3))
+        new, _, reward, terminated, _ = env.jit(env.step)(state, jnp.asarray(action))
+        assert not terminated
+        assert float(reward) == pytest.approx(expected(new), rel=1e-12, abs=1e-15), terms

@@ -337,6 +337,21 @@ def test_crash_is_detected_and_reported(setup):
     assert "tilted" in summary["crash_reason"] and "roll, pitch, yaw" in summary["crash_reason"]
 
 
+def test_a_crash_is_dated_by_its_last_state_before_the_limit():
+    """The crash flag is first set at the tick after the step that crossed the limit (that step is undone:
+    the state is frozen at its start).  So the crash lies between the ticks before and at the flag, and the
+    last state reported is the one before it: flag first at t = 0.05 s -> 0.04 s, by hand."""
+    from types import SimpleNamespace
+
+    t = np.arange(8) * 0.01
+    crash = np.array([0, 0, 0, 0, 0, 1, 1, 1])
+    rec = SimpleNamespace(crash=crash, position=np.arange(24.0).reshape(8, 3) / 100, angles=np.zeros((8, 3)))
+    time_s, reason = S._crash(t, rec)
+    assert time_s == pytest.approx(0.04)
+    assert "between t = 0.04 and 0.05 s" in reason and "last state at 0.04 s: position [0.12, 0.13, 0.14] m" in reason
+    assert S._crash(t, SimpleNamespace(crash=np.zeros(8, int))) == (None, None)
+
+
 def test_fly_writes_trajectory_figure_and_summary(tmp_path, capsys):
     assert main(["fly", "hover-takeoff", "--duration", "1.5", "--out", str(tmp_path), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)

@@ -1,11 +1,13 @@
 """Studies at scale: determinism across execution modes, resume after a kill, bad input."""
 
 import json
+import math
 import os
 import signal
 import subprocess
 import sys
 import time
+from statistics import NormalDist
 
 import numpy as np
 import pytest
@@ -168,3 +170,28 @@ def test_wind_study_resumes_on_dask_with_the_same_numbers(tmp_path):
     ds = xr.load_dataset(tmp_path / "w" / "results.nc")
     drift = [float(ds.max_error_m.sel(flight=(ds.wind_m_s == w)).max()) for w in (0.0, 0.5, 1.0)]
     assert drift[0] < drift[1] < drift[2], drift
+
+
+def _wilson(successes, n, z=NormalDist().inv_cdf(0.975)):
+    """The 95 % Wilson score interval, written out (Wilson 1927)."""
+    p = successes / n
+    centre, half = p + z * z / (2 * n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return (centre - half) / (1 + z * z / n), (centre + half) / (1 + z * z / n)
+
+
+def test_the_summary_statistics_are_the_wilson_interval_median_and_95th_percentile():
+    """20 flights, the first 15 arriving at 1, 2, ..., 15 s: rate 0.75 with its Wilson interval, the median
+    arrival 8 s and the 95th percentile 14.3 s (linear interpolation: position 0.95 x 14 = 13.3 between 14 and 15)."""
+    from wingbeat.studies.summary import _held_stats, _stats
+
+    ok = np.arange(20) < 15
+    ds = xr.Dataset({"success": ("flight", ok), "held": ("flight", ok), "crashed": ("flight", np.arange(20) == 19),
+                     "arrival_time_s": ("flight", np.where(ok, np.arange(1.0, 21.0), np.nan)),
+                     "max_error_m": ("flight", np.linspace(0.01, 0.2, 20))})
+    stats, held = _stats(ds), _held_stats(ds)
+    assert (stats["flights"], stats["successes"], stats["success_rate"], stats["crashed"]) == (20, 15, 0.75, 1)
+    assert stats["success_ci95"] == pytest.approx(_wilson(15, 20), rel=1e-9)
+    assert stats["median_arrival_s"] == pytest.approx(8.0) and stats["p95_arrival_s"] == pytest.approx(14.3)
+    assert held["held_rate"] == 0.75 and held["held_ci95"] == pytest.approx(_wilson(15, 20), rel=1e-9)
+    assert held["median_max_error_m"] == pytest.approx(0.105)  # between the 10th and 11th of 0.01, 0.02, ..., 0.2
+    assert _stats(ds.isel(flight=slice(15, 19)))["success_ci95"][1] == pytest.approx(_wilson(0, 4)[1], rel=1e-9)

@@ -208,6 +208,28 @@ MUTANTS = [
            "jnp.mean(jnp.maximum(power, 0.0))", "jnp.maximum(jnp.mean(power), 0.0)", ("tests/test_split_cycle.py",)),
     Mutant("calibrate: k* condition normalised by the -15 deg lift", "analysis/calibrate.py",
            "slope * K_STAR / at0.mean_lift", "slope * K_STAR / at15.mean_lift", ("tests/test_calibrate.py",)),
+    # a second held-out trial (2026-12-24): five of these seven passed the suite before their tests
+    Mutant("model_form: the k_trim > k* verdict reversed", "report/model_form.py",
+           '[r["k_rot"] > r["k_star"] for r in rows]', '[r["k_rot"] < r["k_star"] for r in rows]',
+           ("tests/test_aero_forms.py",)),
+    Mutant("summary: success interval at 90 %", "studies/summary.py",
+           'ci = binomtest(int(ok.sum()), len(ok)).proportion_ci(confidence_level=0.95, method="wilson")',
+           'ci = binomtest(int(ok.sum()), len(ok)).proportion_ci(confidence_level=0.90, method="wilson")',
+           ("tests/test_study.py::test_the_summary_statistics_are_the_wilson_interval_median_and_95th_percentile",)),
+    Mutant("summary: p95 arrival as the 90th percentile", "studies/summary.py",
+           '"p95_arrival_s": float(np.percentile(times, 95))', '"p95_arrival_s": float(np.percentile(times, 90))',
+           ("tests/test_study.py::test_the_summary_statistics_are_the_wilson_interval_median_and_95th_percentile",)),
+    Mutant("scenarios: crash dated one tick late", "sim/scenarios.py", "last = max(i - 1, 0)", "last = max(i, 0)",
+           ("tests/test_flight.py::test_a_crash_is_dated_by_its_last_state_before_the_limit",)),
+    Mutant("envs: effort term divided by the observation size", "sim/envs.py",
+           '1.0 - jnp.sum(a**2) / ACT_SIZE if name == "effort"', '1.0 - jnp.sum(a**2) / OBS_SIZE if name == "effort"',
+           ("tests/test_envs_observations.py",)),
+    Mutant("split_cycle: right wing flown with the left split", "control/split_cycle.py",
+           "right = wing_harmonics(with_stroke(vm, u[1], u[3])", "right = wing_harmonics(with_stroke(vm, u[1], u[2])",
+           ("tests/test_split_cycle.py::test_split_cycle_flies_to_the_paper_controllers_limits",)),
+    Mutant("averaged: RK4 third stage from k1", "analysis/averaged.py",
+           "k3 = f(axpy(0.5 * h, k2, body), w1)", "k3 = f(axpy(0.5 * h, k1, body), w1)",
+           ("tests/test_authority_averaged.py::test_carried_wrench_is_rk4_with_every_stage_looked_up",)),
 ]
 
 
