@@ -44,3 +44,22 @@ def test_corrects_a_hover_roll(params, controller):
     assert score["roll_after_1s_deg"] < 0.1
     assert score["displacement_m"] < 0.02
     assert np.ptp(rec.command_k_rot[:20, 0] - rec.command_k_rot[:20, 1]) > 1e-3  # differential stiffness did it
+
+
+def test_the_observer_tracks_a_ramp_without_lag(controller):
+    """The measurement is the mean of the last `window` samples, which lags a ramp x = v t by (window - 1) / 2
+    samples.  Fed that mean of a constant-velocity ramp (no commanded acceleration), the observer must
+    settle on x(t_now) and v exactly: a lag off by a sample would leave a bias of dt v / 2 (1.5 mm here)."""
+    import jax.numpy as jnp
+
+    from wingbeat.control.full_authority import Estimate, _observe
+
+    dt, window = controller.dt, controller.window
+    v = jnp.array([0.3, -0.2, 0.1, 0.05, -0.04, 0.03])  # m/s and rad/s: angles far from wrapping
+    est = Estimate(jnp.zeros(6), jnp.zeros(6))
+    ticks = 300  # 3 s: many times the observer's 1 / 30 s settling
+    for k in range(1, ticks + 1):
+        samples = (k - np.arange(window)) * dt  # this tick's and the window - 1 before it
+        est = _observe(controller, est, v * samples.mean(), jnp.zeros(6))
+    np.testing.assert_allclose(est.value, v * ticks * dt, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(est.rate, v, rtol=0, atol=1e-8)

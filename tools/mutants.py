@@ -208,7 +208,7 @@ MUTANTS = [
            "jnp.mean(jnp.maximum(power, 0.0))", "jnp.maximum(jnp.mean(power), 0.0)", ("tests/test_split_cycle.py",)),
     Mutant("calibrate: k* condition normalised by the -15 deg lift", "analysis/calibrate.py",
            "slope * K_STAR / at0.mean_lift", "slope * K_STAR / at15.mean_lift", ("tests/test_calibrate.py",)),
-    # a second held-out trial (2026-12-24): five of these seven passed the suite before their tests
+    # a second held-out trial (2026-12-24): six of these eight passed the suite before their tests
     Mutant("model_form: the k_trim > k* verdict reversed", "report/model_form.py",
            '[r["k_rot"] > r["k_star"] for r in rows]', '[r["k_rot"] < r["k_star"] for r in rows]',
            ("tests/test_aero_forms.py",)),
@@ -230,6 +230,9 @@ MUTANTS = [
     Mutant("averaged: RK4 third stage from k1", "analysis/averaged.py",
            "k3 = f(axpy(0.5 * h, k2, body), w1)", "k3 = f(axpy(0.5 * h, k1, body), w1)",
            ("tests/test_authority_averaged.py::test_carried_wrench_is_rk4_with_every_stage_looked_up",)),
+    Mutant("full_authority: observer lag one sample long", "control/full_authority.py",
+           "lag = 0.5 * (c.window - 1) * dt", "lag = 0.5 * c.window * dt",
+           ("tests/test_authority_controller.py::test_the_observer_tracks_a_ramp_without_lag",)),
 ]
 
 
