@@ -336,22 +336,28 @@ def code_without_comments(source: str) -> str:
     import tokenize
 
     lines = source.splitlines()
-    for tok in reversed(list(tokenize.generate_tokens(io.StringIO(source).readline))):
-        if tok.type == tokenize.COMMENT:  # a comment never spans lines
-            (row, start), (_, end) = tok.start, tok.end
-            lines[row - 1] = lines[row - 1][:start] + lines[row - 1][end:]
+    for tok in tokenize.generate_tokens(io.StringIO(source).readline):
+        if tok.type == tokenize.COMMENT:  # it runs to the end of its line
+            row, start = tok.start
+            lines[row - 1] = lines[row - 1][:start]
     return "\n".join(line.rstrip() for line in lines if line.strip())
+
+
+@functools.lru_cache(maxsize=1)
+def _trim_sources_digest() -> str:
+    """The hash of :data:`TRIM_SOURCES`' code (tokenizing them takes about 0.15 s: once a process)."""
+    import hashlib
+
+    folder = Path(__file__).parents[1]
+    code = "\n".join(code_without_comments((folder / f"{m}.py").read_text(encoding="utf-8")) for m in TRIM_SOURCES)
+    return hashlib.sha256(code.encode()).hexdigest()
 
 
 def shipped_trim_key(s: Setup, params: Params) -> str:
     """What a shipped trim is filed under: every parameter, the step counts and the code of the
     modules that compute it (``TRIM_SOURCES``, comments left out), not the package's other files or
     version."""
-    import hashlib
-
-    folder = Path(__file__).parents[1]
-    code = "\n".join(code_without_comments((folder / f"{m}.py").read_text(encoding="utf-8")) for m in TRIM_SOURCES)
-    return cache.key(*_trim_parts(s, params), hashlib.sha256(code.encode()).hexdigest(), code=False)
+    return cache.key(*_trim_parts(s, params), _trim_sources_digest(), code=False)
 
 
 def write_shipped_trims() -> None:
