@@ -1,8 +1,10 @@
 """The reproduction's and the suite's compiler settings (wingbeat/compile_flags.py)."""
 
+import json
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import jax
 import jax.numpy as jnp
@@ -73,3 +75,38 @@ def test_a_flight_compiled_with_xlas_defaults_agrees_to_rounding(params):
     assert np.ptp(np.asarray(quick.position[:, 0])) > 1e-3  # it flies somewhere
     np.testing.assert_allclose(quick.position, xla_defaults.position, rtol=0, atol=1e-9)
     np.testing.assert_allclose(quick.angles, xla_defaults.angles, rtol=0, atol=1e-9)
+
+
+# a process that computes with the package, then compiles a program of its own
+COMPILES_ONE = """
+import jax, jax.numpy as jnp
+import wingbeat.physics.wing  # the package computes: its compile log starts
+
+@jax.jit
+def doubled_sine(x):
+    return 2 * jnp.sin(x)
+
+print(float(doubled_sine(1.0)))
+"""
+
+
+def test_the_compile_log_times_each_programs_tracing_lowering_and_compiling(tmp_path):
+    """$WINGBEAT_COMPILE_LOG: a line for each of the three stages of the program, from the process that
+    ran it, under the current test; tools/compile_profile.py sums them by program and by test module."""
+    log = tmp_path / "log.jsonl"
+    env = {**os.environ, "WINGBEAT_COMPILE_LOG": str(log)}
+    subprocess.run([sys.executable, "-c", COMPILES_ONE], env=env, check=True, capture_output=True)
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    mine = [r for r in rows if r["program"] in ("doubled_sine", "jit(doubled_sine)")]
+    assert sorted(r["kind"] for r in mine) == ["compile", "lower", "trace"]
+    assert all(r["seconds"] > 0 and r["pid"] != os.getpid() for r in mine)
+    assert {r["test"] for r in rows} == {f"tests/{Path(__file__).name}::{test_the_compile_log_times_each_programs_tracing_lowering_and_compiling.__name__}"}
+    profile = subprocess.run([sys.executable, str(Path(__file__).parents[1] / "tools" / "compile_profile.py"), str(log)],
+                             check=True, capture_output=True, text=True).stdout
+    total = sum(r["seconds"] for r in mine)
+    assert f"{total:8.1f}  " in profile and "doubled_sine (1 compiles)" in profile
+    assert f"{len(rows)} events from 1 processes" in profile
+    # unset, nothing is written
+    subprocess.run([sys.executable, "-c", COMPILES_ONE], env={k: v for k, v in env.items() if k != "WINGBEAT_COMPILE_LOG"},
+                   check=True, capture_output=True)
+    assert log.read_text().splitlines() == [json.dumps(r) for r in rows]

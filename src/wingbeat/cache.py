@@ -87,8 +87,12 @@ _compile_cache_on = False
 def use_compilation_cache() -> None:
     """Point JAX's persistent compilation cache at ``<cache folder>/jax`` (once per process).
 
-    A folder the user gave JAX itself (``JAX_COMPILATION_CACHE_DIR``) is kept."""
+    A folder the user gave JAX itself (``JAX_COMPILATION_CACHE_DIR``) is kept.  The compile log
+    (:mod:`wingbeat.compile_log`) starts here too: wherever the package computes."""
     global _compile_cache_on
+    from .compile_log import start
+
+    start()
     root = folder()
     if _compile_cache_on or root is None or os.environ.get("JAX_COMPILATION_CACHE_DIR"):
         return
