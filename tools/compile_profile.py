@@ -3,7 +3,9 @@
     WINGBEAT_COMPILE_LOG=$PWD/log.jsonl make test    # or any command: wingbeat reproduce, a study, a script
     .venv/bin/python tools/compile_profile.py log.jsonl [--top 25]
 
-The log is :mod:`wingbeat.compile_log`'s: one line per event, from every process that computed.
+The log is :mod:`wingbeat.compile_log`'s: one line per event, from every process that computed.  A program
+appears under its function's name; an exported flight (``wingbeat.cache.exported``) is traced as ``flat``
+and compiled as ``call``.
 """
 
 from __future__ import annotations
