@@ -152,3 +152,21 @@ def test_a_ctrl_c_handler_set_by_someone_else_is_kept_and_the_ctrl_c_remembered(
         assert signal.getsignal(signal.SIGINT) is shells  # put back
     finally:
         signal.signal(signal.SIGINT, before)
+
+
+def test_a_study_started_with_ctrl_c_ignored_keeps_ignoring_it():
+    """Under `nohup` or in a background job SIGINT starts ignored: neither the study's latch nor the hold
+    around its writes may turn a Ctrl-C into a stop then, and both leave it ignored."""
+    from wingbeat.results import ctrl_c_held
+    from wingbeat.studies.runner import _latched_sigint
+
+    before = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        with _latched_sigint() as hit:
+            with ctrl_c_held():
+                signal.raise_signal(signal.SIGINT)
+            signal.raise_signal(signal.SIGINT)
+        assert not hit.is_set()
+        assert signal.getsignal(signal.SIGINT) is signal.SIG_IGN
+    finally:
+        signal.signal(signal.SIGINT, before)
