@@ -77,6 +77,8 @@ BAD = [
     (["forces", "--k-rot", "1e-3", "--psi0", "0", "--config", "/nonexistent.toml"], "--config"),
     (["forcemap", "--k-rot", "1e-3:2e-3", "--psi0", "0:0:1", "--out", "x.nc"], "--k-rot"),
     (["plot", "forcemap", "/nonexistent.nc"], "FILE"),
+    (["fly", "target-seek", "--out", "x", "--impulse-torque", "0,0,0.01"], "--impulse-torque"),  # no blow to size
+    (["fly", "perturbation", "--out", "x", "--impulse-torque", "0,abc,0"], "--impulse-torque"),
 ]
 
 
@@ -139,3 +141,34 @@ def test_divergence_exits_3_with_time_and_state(capsys, monkeypatch):
                        "--set", "wing.J_psi=1e-11", "--set", "numerics.steps_per_cycle=16")
     assert code == 3
     assert "t = " in err and "state" in err and len(err.strip().splitlines()) == 1
+
+
+def test_the_blow_is_sized_by_impulse_torque_and_warned_of_once(tmp_path, capsys):
+    """--impulse-torque reaches the flight (Section 7.5's torque rolls the body 2 deg; the blow's force
+    alone, in the horizontal plane, does not roll it), and a far-out value is warned of in one line."""
+    rolls = []
+    for torque in ([], ["--impulse-torque", "0,0,0"]):
+        code, out, _ = run(capsys, "fly", "perturbation", "--duration", "1.2", "--json", "--out", str(tmp_path), *torque)
+        assert code == 0
+        rolls.append(json.loads(out)["max_abs_roll_deg"])
+    assert rolls[0] > 1.0 and rolls[1] < 0.05
+    code, _, err = run(capsys, "fly", "perturbation", "--duration", "0.1", "--out", str(tmp_path), "--impulse-torque", "0,0,1")
+    assert code == 0 and len(err.strip().splitlines()) == 1 and err.startswith("wingbeat: warning: --impulse-torque: 1 N m")
+
+
+def test_the_designs_fly_line_is_a_fly_command_with_the_designs_vehicle(tmp_path):
+    """What `wingbeat design` prints to fly its vehicle parses as `wingbeat fly`, and names the same file and
+    overrides (only parsed here: the flight itself is test_periodic's)."""
+    import shlex
+
+    import typer
+
+    from wingbeat.cli import app, fly_command
+
+    cfg = tmp_path / "my wing.toml"
+    line = fly_command("wingbeat-physical", cfg, ["wing.R_W=0.088"], 48.14758752171607)
+    argv = shlex.split(line)
+    assert argv[:3] == ["wingbeat", "fly", "target-seek"]
+    ctx = typer.main.get_command(app).commands["fly"].make_context("fly", argv[2:])  # raises on a missing --out
+    assert ctx.params["config"] == cfg and ctx.params["set_"] == ["wing.R_W=0.088", "stroke.phi_0_deg=48.14758752171607"]
+    assert ctx.params["preset"] == "wingbeat-physical" and ctx.params["controller"] == "periodic"

@@ -48,6 +48,7 @@ def run(capsys, *args):
     (["fly", "target-seek", "--noise-pos", "50"], "--noise-pos", "20 mm"),
     (["fly", "target-seek", "--bias-ang", "0,30,0"], "--bias-ang", "10 deg"),
     (["fly", "target-seek", "--target", "20,0,1"], "--target", "10 m"),
+    (["fly", "perturbation", "--impulse-torque", "0,0,1"], "--impulse-torque", "0.3 N m"),
     (["forces", "--k-rot", "1.4", "--psi0", "0"], "--k-rot", "1e-05 to 0.2 N m/rad"),
     (["forces", "--k-rot", "1.4e-3", "--psi0", "75"], "--psi0", "60 deg"),
     (["forcemap", "--k-rot", "1e-3:1:3", "--psi0", "0:0:1"], "--k-rot", "0.2 N m/rad"),

@@ -8,7 +8,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import shlex
 import sys
+import warnings
 from pathlib import Path
 from typing import Annotated, Optional
 
@@ -247,7 +249,7 @@ SCENARIO_OPTIONS = {"target_m": "--target", "noise_pos_mm": "--noise-pos", "nois
                     "turbulence_model": "--turbulence-model", "turbulence_altitude_m": "--turbulence-altitude",
                     "turbulence_wind_6m_m_s": "--turbulence-wind-6m",
                     "latency_s": "--latency", "sensor_rate_hz": "--sensor-rate", "bias_pos_mm": "--bias-pos",
-                    "bias_ang_deg": "--bias-ang"}
+                    "bias_ang_deg": "--bias-ang", "impulse_torque_Nm": "--impulse-torque"}
 JOINT_OPTIONS = {"k_rot": "--k-rot", "psi0_deg": "--psi0", "split": "--split-cycle", "amplitude_deg": "--amplitude-deg"}
 
 
@@ -311,6 +313,9 @@ def fly(
     sensor_rate: Annotated[Optional[float], typer.Option("--sensor-rate", help="sensor sample rate, dividing the control rate (Hz)")] = None,
     bias_pos: Annotated[Optional[str], typer.Option("--bias-pos", help="position sensor bias X,Y,Z (mm)")] = None,
     bias_ang: Annotated[Optional[str], typer.Option("--bias-ang", help="angle sensor bias ROLL,PITCH,YAW (deg)")] = None,
+    impulse_torque: Annotated[Optional[str], typer.Option(
+        "--impulse-torque", help="perturbation's blow, TX,TY,TZ in the body frame (N m); by default Section 7.5's "
+        "-0.0173,-0.0173,0.0173, sized for Eq 36's inertia (docs/reproduction.md section 14 gives wingbeat-physical's)")] = None,
 ) -> None:
     """Fly one of the paper's Section 7 experiments; exit status 3 if the vehicle crashed.
 
@@ -329,10 +334,13 @@ def fly(
                "turbulence_scale_m": turbulence_scale, "turbulence_model": turbulence_model,
                "turbulence_altitude_m": turbulence_altitude, "turbulence_wind_6m_m_s": turbulence_wind_6m,
                "latency_s": latency, "sensor_rate_hz": sensor_rate,
-               "bias_pos_mm": _vector(bias_pos, "--bias-pos", "mm"), "bias_ang_deg": _vector(bias_ang, "--bias-ang", "deg")}
+               "bias_pos_mm": _vector(bias_pos, "--bias-pos", "mm"), "bias_ang_deg": _vector(bias_ang, "--bias-ang", "deg"),
+               "impulse_torque_Nm": _vector(impulse_torque, "--impulse-torque", "N m")}
     fields.update({name: value for name, value in options.items() if value is not None})
     if (tgt := _vector(target)) is not None:
         fields["target_m"] = tgt
+    if impulse_torque is not None and scenario != "perturbation":
+        raise InputError(f"--impulse-torque: only the perturbation scenario has a blow (got {scenario})")
     # a field is named as the user gave it: by its flag, or by its key in the config file
     names = {**SCENARIO_OPTIONS, **{field: f"--config {config} [{section}] {key}" for section, keys in FLIGHT_SECTIONS.items()
                                     for key, field in keys.items() if field in from_file and options.get(field) is None}}
@@ -344,7 +352,8 @@ def fly(
         sensor_ticks(sc.latency_s, sc.sensor_rate_hz, 1.0 / p.controller.rate_hz)  # now, not after the trim
     _warn_far_outside(scenario_values(sc), names)
     _writable(out / "summary.json")
-    with named_as(names):
+    with named_as(names), warnings.catch_warnings():
+        warnings.filterwarnings("ignore", r".* is outside the plausible ", UserWarning)  # said above, by its flag
         flight = fly_flight(p, sc, get_controller(controller, p))
     flight.save(out)
     summary = flight.summary
@@ -423,7 +432,7 @@ def stability(
 def design(
     preset: PresetOpt = "wingbeat-physical", config: ConfigOpt = None, set_: SetOpt = None,
     fraction: Annotated[float, typer.Option("--fraction", help="where the hover trim sits in [k_min, k_max] "
-                                                               "(0 to 1): trim placement's target")] = 0.6,
+                                                               "(strictly between 0 and 1): trim placement's target")] = 0.6,
     place: Annotated[bool, typer.Option("--place/--no-place", help="choose the stroke amplitude first (trim placement)")] = True,
     as_json: Annotated[bool, typer.Option("--json", help="print the design report as one JSON object")] = False,
     out: Annotated[Optional[Path], typer.Option("--out", help="folder for design.json and placement.png")] = None,
@@ -442,9 +451,7 @@ def design(
 
     p = _params(preset, config, set_)
     report, _, _ = design_report(p, fraction if place else None, log=lambda line: typer.echo(line, err=True))
-    report["fly_with"] = (f"wingbeat fly target-seek --preset {preset} " + "".join(f"--set {x} " for x in (set_ or []))
-                          # the amplitude in full: the flight flies the vehicle designed here, and reuses its cached trim and design
-                          + f"--set stroke.phi_0_deg={report['placement']['amplitude_deg']!r} --controller periodic")
+    report["fly_with"] = fly_command(preset, config, set_, report["placement"]["amplitude_deg"])
     _report(out, "design.json", report, "placement.png", lambda path: placement_figure(report, path),
             report if as_json else None, report_text(report))
     if tradeoff:
@@ -455,6 +462,14 @@ def design(
         write_json({"placements": rows}, out / "tradeoff.json")
         tradeoff_figure(rows, out / "tradeoff.png")
         typer.echo(f"wrote {out}/tradeoff.json, tradeoff.png", err=True)
+
+
+def fly_command(preset: str, config: Optional[Path], sets: Optional[list[str]], amplitude_deg: float) -> str:
+    """The `wingbeat fly` line that flies the vehicle a design placed (the same preset, file and --set
+    options, and the chosen amplitude in full: it reuses the cached trim and design), quoted for a shell."""
+    return shlex.join(["wingbeat", "fly", "target-seek", "--out", "seek", "--preset", preset,
+                       *(["--config", str(config)] if config else []), *(x for s in sets or [] for x in ("--set", s)),
+                       "--set", f"stroke.phi_0_deg={amplitude_deg!r}", "--controller", "periodic"])
 
 
 def _report(out: Optional[Path], name: str, result: dict, figure_name: str, draw, as_json: dict | None,

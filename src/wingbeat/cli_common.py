@@ -11,8 +11,9 @@ import typer
 PresetOpt = Annotated[str, typer.Option("--preset", help="parameter preset (see `wingbeat params --list`)")]
 ConfigOpt = Annotated[Optional[Path], typer.Option("--config", help="TOML file of parameter overrides")]
 SetOpt = Annotated[Optional[list[str]], typer.Option("--set", help="NAME=VALUE override, e.g. wing.J_psi=1e-9")]
-ControllerOpt = Annotated[str, typer.Option("--controller", help="controller: mahjoubi2012 (the paper's), full-authority, split-cycle or "
-                                                                  "MODULE:FACTORY, a function of the parameters")]
+ControllerOpt = Annotated[str, typer.Option("--controller", help="controller: mahjoubi2012 (the paper's), full-authority, split-cycle, "
+                                                                  "periodic or periodic-split-cycle (designed from the full model: "
+                                                                  "wingbeat design), or MODULE:FACTORY, a function of the parameters")]
 
 
 def _warn_far_outside(values: dict, names: dict[str, str]) -> None:

@@ -90,10 +90,12 @@ def far_outside(values: dict[str, object], names: dict[str, str] | None = None) 
 def scenario_values(scenario) -> dict[str, float]:
     """What :func:`far_outside` checks of a flight experiment (``scenario_config.Scenario``): its moving
     air, sensors, length and target (vectors by their length); a gust's length only with a gust, a
-    turbulence scale only with turbulence."""
+    turbulence scale only with turbulence, the blow only in the perturbation."""
     values = {name: getattr(scenario, name) for name in (
         "wind_m_s", "gust_m_s", "turbulence_m_s", "latency_s", "noise_pos_mm", "noise_ang_deg", "bias_pos_mm",
         "bias_ang_deg", "duration_s", "target_m")}
+    if scenario.has_impulse:
+        values.update(impulse_force_N=scenario.impulse_force_N, impulse_torque_Nm=scenario.impulse_torque_Nm)
     values = {name: math.hypot(*v) if isinstance(v, tuple) else v for name, v in values.items()}
     if any(scenario.gust_m_s):
         values["gust_length_s"] = scenario.gust_length_s

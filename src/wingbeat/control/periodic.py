@@ -364,7 +364,7 @@ def place_trim(params: Params, fraction: float = PLACEMENT_FRACTION, rtol: float
         k = trim_stiffness(moved)
         tried.append((float(amplitude), k))
         if log is not None:
-            log(f"trim placement: amplitude {amplitude:.3f} deg -> k_rot {k if k is None else f'{k:.5g}'}")
+            log(f"trim placement: amplitude {amplitude:.3f} deg -> {'no trim' if k is None else f'k_rot {k:.5g}'}")
         return moved, k
 
     a0 = params.stroke.phi_0_deg
