@@ -16,6 +16,7 @@ for row in report["comparison"][:2]:
     a, f = row["averaged"], row["full"]
     print(f"  averaged model {a['growth_rate_per_s']:+.2f} 1/s against the full model's {f['growth_rate_per_s']:+.2f}: "
           f"{'holds' if row['holds'] else 'does not hold'} ({f['description']})")
+print(f"for design: {report['averaged_model_for_design']['statement']}")
 
 # the Jacobians a stroke-to-stroke controller design starts from
 smap = wingbeat.stroke_jacobians(params)

@@ -23,7 +23,7 @@ EXPECT = {  # a line each example must print: what it shows
     "full_authority.py": "full-authority to (-1, 1, 0.5): error at 7 s 0.0",
     "gusty_hover.py": "flapping counter-force dF_x/du = -0.0",
     "split_cycle.py": "split-cycle target seek: arrived at 4.",
-    "stability.py": "least stable mode: +3.",
+    "stability.py": "for design: do not design on the averaged model: it misses an instability: lateral: roll, roll rate (+3.",
     "stroke_power.py": "added mass inertia 7.8",
     "model_form.py": "dickinson1999 hover trim: k_rot = 0.005",
     "train_ppo.py": "beats zero action and random",

@@ -91,3 +91,22 @@ def test_modes_give_the_growth_rate_and_frequency_of_known_eigenvalues():
     assert all(abs(m.frequency) < 1e-12 for m in modes[2:])
     decays = [A[j, j] for j in (floquet.AVERAGED_STATE.index(floquet.STATE[i]) for i in floquet.BODY) if j not in (u, v)]
     assert [m.growth_rate for m in modes[2:]] == pytest.approx(sorted(decays, reverse=True), rel=1e-12)
+
+
+def _row(full, averaged, holds):
+    return {"full": {"growth_rate_per_s": full, "description": "a mode"},
+            "averaged": {"growth_rate_per_s": averaged, "description": "a mode"}, "holds": holds}
+
+
+def test_the_design_verdict_refuses_an_averaged_model_that_misses_an_instability():
+    """By hand: missed modes that decay in both models leave it usable; a missed mode growing in either
+    model (beyond the neutral band) does not; every mode held is usable."""
+    verdict = floquet.design_verdict
+    assert verdict([_row(-0.8, 0.0, False), _row(2.6, 2.57, True)])["usable"]          # misses a decay only
+    assert verdict([_row(-26.0, -26.7, True)])["statement"].endswith("predicts every body mode")
+    assert not verdict([_row(3.78, 0.69, False)])["usable"]                            # the full model's instability
+    assert not verdict([_row(-0.5, 0.5, False)])["usable"]                             # one only the averaged has
+    assert verdict([_row(0.5 * floquet.NEUTRAL, -1.0, False)])["usable"]               # within the neutral band
+    assert not verdict([_row(2.0 * floquet.NEUTRAL, -1.0, False)])["usable"]
+    assert verdict([_row(None, -1.0, False)])["usable"]                                # an unresolved wing mode
+

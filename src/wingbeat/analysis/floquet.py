@@ -426,9 +426,33 @@ def analyse(params, setup=None, hover: bool = True) -> dict:
                   "drift_velocity_m_s": smap.drift[:3].tolist(), "drift_yaw_rad_s": float(smap.drift[3]),
                   "mean_pitch_rad": smap.mean_pitch},
         "averaged_modes": [_mode_json(m) for m in averaged],
-        "comparison": compare(full, averaged),
+        "comparison": (rows := compare(full, averaged)),
+        "averaged_model_for_design": design_verdict(rows),
         "states": list(STATE), "inputs": list(INPUTS),
     }
+
+
+def design_verdict(comparison: list[dict]) -> dict:
+    """Whether a controller may be designed on the stroke-averaged model, from :func:`compare`'s rows: not
+    if it misses a mode that is unstable in the full model or in its own (a design would not see that
+    instability, or would fight one that is not there); yes if what it misses decays in both."""
+    def grows(mode):
+        return mode["growth_rate_per_s"] is not None and mode["growth_rate_per_s"] > NEUTRAL
+
+    missed = [r for r in comparison if not r["holds"]]
+    wrong = [r for r in missed if grows(r["full"]) or grows(r["averaged"])]
+    def rate(mode):
+        return "faster than the stroke" if mode["growth_rate_per_s"] is None else f"{mode['growth_rate_per_s']:+.2f} 1/s"
+
+    names = "; ".join(f"{r['full']['description']} ({rate(r['full'])}, averaged {rate(r['averaged'])})"
+                      for r in (wrong or missed))
+    if wrong:
+        statement = f"do not design on the averaged model: it misses an instability: {names}"
+    elif missed:
+        statement = f"the averaged model may be used for design: it misses only modes that decay: {names}"
+    else:
+        statement = "the averaged model may be used for design: it predicts every body mode"
+    return {"usable": not wrong, "statement": statement}
 
 
 def text(report: dict) -> str:
@@ -448,6 +472,7 @@ def text(report: dict) -> str:
                      f"{f['growth_rate_per_s']:+8.3f} {f['frequency_rad_s']:+8.3f}j  "
                      f"{'holds' if row['holds'] else 'does not hold'} (growth {row['growth_rate_error']:.0%} off)  "
                      f"{a['description']}")
+    lines.append(f"For design: {report['averaged_model_for_design']['statement']}.")
     return "\n".join(lines)
 
 
