@@ -411,8 +411,9 @@ def authority(
 @app.command()
 def stability(
     preset: PresetOpt = "mahjoubi2012", config: ConfigOpt = None, set_: SetOpt = None,
-    as_json: Annotated[bool, typer.Option("--json", help="print one JSON object: a list of modes (growth rate and "
-                                                          "frequency each) and the averaged model's")] = False,
+    as_json: Annotated[bool, typer.Option("--json", help="print the report (stability.json) as one JSON object: the "
+                                                          "modes (growth rate and frequency each), the averaged model's, "
+                                                          "the comparison and the verdict for design")] = False,
     out: Annotated[Optional[Path], typer.Option("--out", help="folder for stability.json and multipliers.png")] = None,
 ) -> None:
     """Floquet modes of the hovering orbit: the stroke-to-stroke map of the full model, open loop, beside
@@ -423,9 +424,8 @@ def stability(
 
     p = _params(preset, config, set_)
     report = analyse(p)
-    shown = {k: report[k] for k in ("period_s", "modes", "integrators", "averaged_modes", "comparison")}
     _report(out, "stability.json", report, "multipliers.png", lambda path: figure(report, path),
-            shown if as_json else None, text(report))
+            report if as_json else None, text(report))
 
 
 @app.command()
