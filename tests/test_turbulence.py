@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
+from wingbeat.errors import InputError
 from wingbeat.physics.wind import axes, dryden_filters, low_altitude, sweeping_speed, turbulence, wind_at, wind_field
 from wingbeat.sim import scenarios as S
 from wingbeat.sim import trim as F
@@ -123,7 +124,7 @@ def test_taylor_turbulence_is_carried_by_the_mean_wind():
     long = wind_field(steady=steady, sigma=0.3, scale=2.0, duration=2000.0, dt=0.01, seed=2, model="taylor")
     u = np.asarray(long.turbulence) @ (steady / 5.0)
     assert _correlation_time(u, 0.01, math.exp(-1)) == pytest.approx(2.0 / 5.0, rel=0.1)  # 5000 T: ~2 % scatter
-    with pytest.raises(ValueError, match="mean wind"):
+    with pytest.raises(InputError, match="mean wind"):  # the user's mistake: one line from the CLI, not a traceback
         wind_field(sigma=0.3, model="taylor")
 
 

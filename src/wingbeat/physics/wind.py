@@ -42,6 +42,8 @@ from typing import NamedTuple
 import jax.numpy as jnp
 import numpy as np
 
+from ..errors import InputError
+
 
 class WindField(NamedTuple):
     steady: jnp.ndarray          # (3,) [m/s]
@@ -164,11 +166,11 @@ def wind_field(steady=(0.0, 0.0, 0.0), gust_peak=(0.0, 0.0, 0.0), gust_start: fl
     steady wind or the heading.  The series covers ``duration`` plus ``margin_m / speed`` s each way
     (``margin_m`` of travel in the frozen model), so that fields of one duration, dt and speed batch."""
     if model not in MODELS:
-        raise ValueError(f"model: must be one of {', '.join(MODELS)} (got {model!r})")
+        raise InputError(f"model: must be one of {', '.join(MODELS)} (got {model!r})")
     steady = np.asarray(steady, float)
     wind_speed = float(np.linalg.norm(steady))
     if model == "taylor" and wind_speed == 0:
-        raise ValueError("model: 'taylor' carries the turbulence with the mean wind, and there is none (steady = 0)")
+        raise InputError("model: 'taylor' carries the turbulence with the mean wind, and there is none (steady = 0)")
     heading = math.radians(heading_deg)
     direction = steady if wind_speed > 0 else np.array([math.cos(heading), math.sin(heading), 0.0])
     advection = steady if model == "taylor" else speed * direction / np.linalg.norm(direction)
