@@ -321,7 +321,7 @@ def fly(
 
     Wind and sensors come from the options or from the [wind] and [sensors] sections of --config."""
     from .api import fly as fly_flight, get_controller
-    from .ranges import scenario_values
+    from .ranges import FarOutsideWarning, scenario_values
     from .sim.scenario_config import FLIGHT_SECTIONS, SCENARIOS, make_scenario, sensor_ticks
 
     if scenario not in SCENARIOS:
@@ -339,12 +339,12 @@ def fly(
     fields.update({name: value for name, value in options.items() if value is not None})
     if (tgt := _vector(target)) is not None:
         fields["target_m"] = tgt
-    if impulse_torque is not None and scenario != "perturbation":
-        raise InputError(f"--impulse-torque: only the perturbation scenario has a blow (got {scenario})")
     # a field is named as the user gave it: by its flag, or by its key in the config file
     names = {**SCENARIO_OPTIONS, **{field: f"--config {config} [{section}] {key}" for section, keys in FLIGHT_SECTIONS.items()
                                     for key, field in keys.items() if field in from_file and options.get(field) is None}}
     sc = make_scenario(names, **fields)
+    if impulse_torque is not None and not sc.has_impulse:
+        raise InputError(f"--impulse-torque: only the perturbation scenario has a blow (got {scenario})")
     if not (math.isfinite(slow) and slow > 0):
         raise InputError(f"--slow: must be > 0 (got {slow})")
     p = _params(preset, config, set_)
@@ -353,7 +353,7 @@ def fly(
     _warn_far_outside(scenario_values(sc), names)
     _writable(out / "summary.json")
     with named_as(names), warnings.catch_warnings():
-        warnings.filterwarnings("ignore", r".* is outside the plausible ", UserWarning)  # said above, by its flag
+        warnings.simplefilter("ignore", FarOutsideWarning)  # said above, by its flag
         flight = fly_flight(p, sc, get_controller(controller, p))
     flight.save(out)
     summary = flight.summary

@@ -104,10 +104,15 @@ def scenario_values(scenario) -> dict[str, float]:
     return values
 
 
+class FarOutsideWarning(UserWarning):
+    """A value far outside its plausible range (:func:`warn_far_outside`)."""
+
+
 def warn_far_outside(values: dict[str, object], stacklevel: int = 3) -> None:
-    """``warnings.warn`` (UserWarning) for each value of :func:`far_outside`: the Python API's form,
-    named by the Python argument; ``stacklevel`` 3 points at the caller of the function that checks."""
+    """``warnings.warn`` (:class:`FarOutsideWarning`, a UserWarning) for each value of :func:`far_outside`:
+    the Python API's form, named by the Python argument; ``stacklevel`` 3 points at the caller of the
+    function that checks."""
     import warnings
 
     for line in far_outside(values):
-        warnings.warn(line, UserWarning, stacklevel=stacklevel)
+        warnings.warn(line, FarOutsideWarning, stacklevel=stacklevel)
