@@ -439,11 +439,11 @@ def design_verdict(comparison: list[dict]) -> dict:
     def grows(mode):
         return mode["growth_rate_per_s"] is not None and mode["growth_rate_per_s"] > NEUTRAL
 
-    missed = [r for r in comparison if not r["holds"]]
-    wrong = [r for r in missed if grows(r["full"]) or grows(r["averaged"])]
     def rate(mode):
         return "faster than the stroke" if mode["growth_rate_per_s"] is None else f"{mode['growth_rate_per_s']:+.2f} 1/s"
 
+    missed = [r for r in comparison if not r["holds"]]
+    wrong = [r for r in missed if grows(r["full"]) or grows(r["averaged"])]
     names = "; ".join(f"{r['full']['description']} ({rate(r['full'])}, averaged {rate(r['averaged'])})"
                       for r in (wrong or missed))
     if wrong:
