@@ -17,10 +17,11 @@ if os.environ.get("WINGBEAT_CACHE_DIR") != "off":
     os.environ["WINGBEAT_CACHE_DIR"] = os.environ["WINGBEAT_TEST_CACHE_DIR"]
 
 # The suite compiles some 150 programs and runs most of them for well under a second: it compiles them
-# as `wingbeat reproduce` does (wingbeat/compile_flags.py), and every process it starts inherits that
-from wingbeat.compile_flags import quick_compile  # noqa: E402
+# with compile_flags.SUITE (QUICK, as `wingbeat reproduce` does, and LLVM's optimisation off), and every
+# process it starts inherits that
+from wingbeat.compile_flags import SUITE, quick_compile  # noqa: E402
 
-quick_compile()
+quick_compile(SUITE)
 
 from wingbeat.params import load_params  # noqa: E402
 

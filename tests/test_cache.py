@@ -15,6 +15,7 @@ SCRIPT = """
 import json, sys
 import jax
 import wingbeat
+wingbeat.cache.COMPILE_TIME_MIN_S = 0.0  # every program kept, however fast this machine compiles it
 hits = []
 jax.monitoring.register_event_listener(
     lambda event, **kw: hits.append(event) if event == "/jax/compilation_cache/cache_hits" else None)

@@ -12,7 +12,7 @@ import numpy as np
 
 import wingbeat
 from wingbeat import cache
-from wingbeat.compile_flags import QUICK, QUICK_OPTIONS, quick_compile
+from wingbeat.compile_flags import QUICK, SUITE, XLA_DEFAULTS, quick_compile
 
 
 def test_quick_compile_adds_its_flags_and_keeps_the_users(monkeypatch):
@@ -60,18 +60,18 @@ def test_what_compiled_code_computed_is_cached_under_the_flags(monkeypatch):
 
 
 def test_a_flight_compiled_with_xlas_defaults_agrees_to_rounding(params):
-    """The suite runs under QUICK (conftest.py); the same program compiled with XLA's own settings, as
-    users' flights are, gives the same flight to rounding.  1 nm and 1e-9 rad: the two differ by about
-    1e-17 m here (other fusions round differently), far below what another CPU's rounding could reach."""
-    assert set(QUICK) <= set(os.environ["XLA_FLAGS"].split())
+    """The suite runs under SUITE (conftest.py: QUICK and LLVM's optimisation off); the same program
+    compiled with XLA's own settings, as users' flights are, gives the same flight to rounding.  1 nm and
+    1e-9 rad: the two differ by about 1e-17 m here (other fusions round differently), far below what
+    another CPU's rounding could reach."""
+    assert set(SUITE) <= set(os.environ["XLA_FLAGS"].split())
     plant, trim, vehicle = wingbeat.hover(params)
     controller = wingbeat.get_controller("mahjoubi2012", params)
     start = wingbeat.flight_state(controller, vehicle, trim, jnp.zeros(3))
     inputs, impulse = wingbeat.inputs(params, "target-seek", duration_s=1.0)
     lowered = jax.jit(wingbeat.rollout).lower(plant, controller, start, inputs, impulse)
     quick = lowered.compile()(plant, controller, start, inputs, impulse)
-    xla_defaults = lowered.compile({name: not value for name, value in QUICK_OPTIONS.items()})(
-        plant, controller, start, inputs, impulse)
+    xla_defaults = lowered.compile(XLA_DEFAULTS)(plant, controller, start, inputs, impulse)
     assert np.ptp(np.asarray(quick.position[:, 0])) > 1e-3  # it flies somewhere
     np.testing.assert_allclose(quick.position, xla_defaults.position, rtol=0, atol=1e-9)
     np.testing.assert_allclose(quick.angles, xla_defaults.angles, rtol=0, atol=1e-9)

@@ -19,18 +19,34 @@ from __future__ import annotations
 import os
 import sys
 
+XLA_DEFAULTS = {"xla_cpu_use_fusion_emitters": True, "xla_llvm_disable_expensive_passes": False,
+                "xla_backend_optimization_level": 3}  # what the options below change, as XLA sets them
 QUICK_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_llvm_disable_expensive_passes": True}  # for one program
-QUICK = tuple(f"--{name}={str(value).lower()}" for name, value in QUICK_OPTIONS.items())  # for $XLA_FLAGS
+# The test suite's: QUICK, and LLVM's optimisation of the generated code off as well.  Its programs run
+# for well under a second each, so optimised code does not pay for its compiling.  Measured on 2 cores
+# (AMD EPYC, Zen 4), one hour: a fresh-clone suite 315-333 s -> 254 s, compiling 324 -> 207 CPU-s; the
+# numbers agree to rounding (test_compile_flags).  The report keeps QUICK: its batches run for seconds.
+SUITE_OPTIONS = {**QUICK_OPTIONS, "xla_backend_optimization_level": 0}
 
 
-def quick_compile() -> bool:
-    """Add :data:`QUICK` to ``$XLA_FLAGS``, for this process and those it starts (a flag the user set
-    there is kept as set).  XLA reads the variable when JAX first computes: if it has already, this
-    process keeps its settings and only the processes it starts get the flags; returns False then.
-    (Importing the package's modules computes nothing, so it may come after them: a test checks.)"""
+def as_flags(options: dict) -> tuple[str, ...]:
+    """XLA options as ``$XLA_FLAGS`` words."""
+    return tuple(f"--{name}={str(value).lower()}" for name, value in options.items())
+
+
+QUICK = as_flags(QUICK_OPTIONS)
+SUITE = as_flags(SUITE_OPTIONS)
+
+
+def quick_compile(flags: tuple[str, ...] = QUICK) -> bool:
+    """Add ``flags`` (by default :data:`QUICK`) to ``$XLA_FLAGS``, for this process and those it starts (a
+    flag the user set there is kept as set).  XLA reads the variable when JAX first computes: if it has
+    already, this process keeps its settings and only the processes it starts get the flags; returns
+    False then.  (Importing the package's modules computes nothing, so it may come after them: a test
+    checks.)"""
     current = os.environ.get("XLA_FLAGS", "")
     named = {flag.split("=")[0] for flag in current.split()}
-    added = [flag for flag in QUICK if flag.split("=")[0] not in named]
+    added = [flag for flag in flags if flag.split("=")[0] not in named]
     if not added:
         return True
     started = _backend_started()
