@@ -306,16 +306,18 @@ def bench_physical(n=256):
 
 
 def bench_compile(n=64):
-    """Compiling against running, under XLA's defaults and under compile_flags.QUICK (what `wingbeat
-    reproduce` and the tests use), the same programs in one run: a 1 s flight of the paper's vehicle, and
-    a batch of wingbeat-physical under its periodic LQG.  Each compiled once (the compile caches off)."""
+    """Compiling against running, under XLA's defaults, compile_flags.QUICK (what `wingbeat reproduce`
+    uses) and compile_flags.SUITE (the tests'), the same programs in one run: a 1 s flight of the paper's
+    vehicle, and a batch of wingbeat-physical under its periodic LQG.  Each compiled once (the compile
+    caches off)."""
     import jax
     import jax.numpy as jnp
 
     import wingbeat
-    from wingbeat.compile_flags import QUICK_OPTIONS
+    from wingbeat.compile_flags import QUICK_OPTIONS, SUITE_OPTIONS, XLA_DEFAULTS
 
-    print(f"compile: XLA's defaults against QUICK ({', '.join(QUICK_OPTIONS)}), 1 s target seeks, one compile each")
+    print(f"compile: XLA's defaults against QUICK ({', '.join(QUICK_OPTIONS)}) and SUITE (QUICK, "
+          "xla_backend_optimization_level=0), 1 s target seeks, one compile each")
     jax.config.update("jax_enable_compilation_cache", False)
     for label, preset, name, batch in (("paper's wings, one flight", "mahjoubi2012", "mahjoubi2012", 0),
                                        (f"wingbeat-physical, {n} flights", "wingbeat-physical", "periodic", n)):
@@ -330,7 +332,8 @@ def bench_compile(n=64):
             inputs = jax.tree_util.tree_map(lambda a: jnp.stack([a] * batch), inputs)
         args = (plant, controller, start, inputs, impulse)
         lowered = jax.jit(fly).lower(*args)
-        for setting, options in (("XLA defaults", {}), ("QUICK", QUICK_OPTIONS)):
+        for setting, options in (("XLA defaults", XLA_DEFAULTS), ("QUICK", {**XLA_DEFAULTS, **QUICK_OPTIONS}),
+                                 ("SUITE", SUITE_OPTIONS)):
             begin = time.perf_counter()
             compiled = lowered.compile(options)
             compiling = time.perf_counter() - begin
@@ -791,7 +794,7 @@ if __name__ == "__main__":
     parser.add_argument("--rl", action="store_true", help="only the environments and the SB3 adapter")
     parser.add_argument("--physical", action="store_true", help="only the periodic design and its flights' cost")
     parser.add_argument("--precision", action="store_true", help="only float32 against float64")
-    parser.add_argument("--compile", action="store_true", help="only compiling under XLA's defaults against QUICK")
+    parser.add_argument("--compile", action="store_true", help="only compiling under XLA's defaults against QUICK and SUITE")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")

@@ -7,7 +7,8 @@ that runs one program for minutes.  The report compiles about 40 programs and ru
 LLVM's expensive passes.  Measured on 2 cores, one hour, back to back: a cold `make reproduce` 382 ->
 312 s, its compiling 443 -> 320 s over both workers, the time running its flights the same.  A large
 batch runs slower: 1024 batched 6 s seeks 816 -> 700 simulated s per CPU-s, 1024 environments 70k ->
-44k steps/s.  So everything else keeps XLA's defaults.
+44k steps/s.  So everything else keeps XLA's defaults.  The test suite's programs run for well under a
+second each, so it also turns LLVM's optimisation off (:data:`SUITE`).
 
 The numbers agree to rounding (Section 7's flights within 2e-13 relative; the report's tables are the
 same), not to the last bit: a flight on an unstable orbit crashes at another time.  Cache entries
