@@ -424,17 +424,20 @@ def bench_precision(n=1024, n_physical=256):
               f"within 5 cm of the target at 6 s: {arrived[0]:.1%} float64, {arrived[1]:.1%} float32")
     for p in ("float64", "float32"):
         env = FlightEnv(in_precision(load_params(), p), "hover", duration_s=600.0)
-        state, _ = env.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(0), n))
-        step, actions = env.jit(env.vector_step), jnp.zeros((n, 5))
-        state = jax.block_until_ready(step(state, actions)[0])
+        # batch=n: divided among the devices, as the vector envs do (FlightEnv.jit); None: on the first one
+        for batch, where in ((None, "1 device"), (n, f"{len(jax.devices())} devices")):
+            state, _ = env.jit(jax.vmap(env.reset), batch)(jax.random.split(jax.random.PRNGKey(0), n))
+            step, actions = env.jit(env.vector_step, batch), jnp.zeros((n, 5))
+            state = jax.block_until_ready(step(state, actions)[0])
 
-        def run(s=state):
-            for _ in range(20):
-                s = step(s, actions)[0]
-            jax.block_until_ready(s)
+            def run(s=state, step=step):
+                for _ in range(20):
+                    s = step(s, actions)[0]
+                jax.block_until_ready(s)
 
-        rate = 20 * n / best_of(run, repeats=2)
-        print(f"  {n} envs, functional vector_step, {p}  {rate:10,.0f} steps/s   goal 100,000: {_met(rate >= 100_000)}")
+            rate = 20 * n / best_of(run, repeats=2)
+            print(f"  {n} envs, functional vector_step, {p}, {where:9s} {rate:10,.0f} steps/s   "
+                  f"goal 100,000: {_met(rate >= 100_000)}")
     crazyflow = os.environ.get("WINGBEAT_BENCH_CRAZYFLOW_PYTHON")
     if not crazyflow:
         print("  crazyflow: not run (set WINGBEAT_BENCH_CRAZYFLOW_PYTHON to a Python with crazyflow installed; "
@@ -610,9 +613,9 @@ def bench_envs(n_vector=1024, steps=200):
         env.step(action)
     single = steps / (time.perf_counter() - t)
 
-    functional = FlightEnv(load_params(), "hover", duration_s=600.0)
-    state, _ = jax.jit(jax.vmap(functional.reset))(jax.random.split(jax.random.PRNGKey(0), n_vector))
-    step = jax.jit(functional.vector_step)
+    functional = FlightEnv(load_params(), "hover", duration_s=600.0)  # divided among the devices, as a vector env's
+    state, _ = functional.jit(jax.vmap(functional.reset), n_vector)(jax.random.split(jax.random.PRNGKey(0), n_vector))
+    step = functional.jit(functional.vector_step, n_vector)
     actions = jnp.zeros((n_vector, 5))
     state = jax.block_until_ready(step(state, actions)[0])
 
@@ -632,16 +635,17 @@ def bench_envs(n_vector=1024, steps=200):
     ticks = S.ticks(s, sc) / best_of(lambda: S.fly(s, sc))
     print("environments: one step = one 100 Hz control tick")
     print(f"  one Gymnasium env (gymnasium.make)   {single:10,.0f} steps/s  ({single / 100:.0f} x real time)")
-    print(f"  {n_vector} envs, functional vector_step {vector:10,.0f} steps/s")
+    print(f"  {n_vector} envs, functional vector_step {vector:10,.0f} steps/s ({len(jax.devices())} devices)")
     print(f"  baseline: one compiled flight, no env {ticks:10,.0f} ticks/s")
-    # issue 24's goal, and why it is not reached: each step resolves the stroke (RK4 wing steps of both
-    # wings), so its cost is that of the wing evaluations, a cost measured in isolation at 29 ns each
+    # issue 24's goal: each step resolves the stroke (RK4 wing steps of both wings), so its cost is that of
+    # the wing evaluations, a cost measured in isolation at 29 ns each
     evaluations = s.steps_per_tick * s.substeps * 4 * 2  # body steps x wing steps x RK4 stages x wings
-    per_core_ns = 2 * 1e9 / (vector * evaluations)  # this machine's 2 cores
-    print(f"  goal 100,000 steps/s with {n_vector} envs: {_met(vector >= 100_000)} ({vector / 100_000:.0%} of it).  Why: a step is "
+    cores = os.cpu_count()
+    per_core_ns = cores * 1e9 / (vector * evaluations)
+    print(f"  goal 100,000 steps/s with {n_vector} envs: {_met(vector >= 100_000)} ({vector / 100_000:.0%} of it).  A step is "
           f"{evaluations} wing-pitch evaluations (both wings' RK4 at {s.controller.dt / s.steps_per_tick / s.substeps * 1e6:.0f} us), "
-          f"{per_core_ns:.0f} ns of a core each here; 100,000 steps/s needs "
-          f"{2 * 1e9 / (100_000 * evaluations):.0f} ns, against 29 ns for the force evaluation alone")
+          f"{per_core_ns:.0f} ns of a core each here ({cores} cores); 100,000 steps/s needs "
+          f"{cores * 1e9 / (100_000 * evaluations):.0f} ns")
     print("  reference (not run here): RotorPy's batched quadrotor env, about 27,000 steps/s on one thread (DESIGN.md)")
     bench_sb3()
 

@@ -70,11 +70,11 @@ def test_a_flight_compiled_with_xlas_defaults_agrees_to_rounding(params):
     start = wingbeat.flight_state(controller, vehicle, trim, jnp.zeros(3))
     inputs, impulse = wingbeat.inputs(params, "target-seek", duration_s=1.0)
     lowered = jax.jit(wingbeat.rollout).lower(plant, controller, start, inputs, impulse)
-    quick = lowered.compile()(plant, controller, start, inputs, impulse)
+    suite = lowered.compile()(plant, controller, start, inputs, impulse)
     xla_defaults = lowered.compile(XLA_DEFAULTS)(plant, controller, start, inputs, impulse)
-    assert np.ptp(np.asarray(quick.position[:, 0])) > 1e-3  # it flies somewhere
-    np.testing.assert_allclose(quick.position, xla_defaults.position, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(quick.angles, xla_defaults.angles, rtol=0, atol=1e-9)
+    assert np.ptp(np.asarray(suite.position[:, 0])) > 1e-3  # it flies somewhere
+    np.testing.assert_allclose(suite.position, xla_defaults.position, rtol=0, atol=1e-9)
+    np.testing.assert_allclose(suite.angles, xla_defaults.angles, rtol=0, atol=1e-9)
 
 
 # a process that computes with the package, then compiles a program of its own

@@ -79,3 +79,43 @@ def test_vector_env_steps_many_at_once_and_resets_the_finished_ones(params):
     vec = gym.make_vec("wingbeat/Hover-v0", num_envs=4, vectorization_mode="vector_entry_point", duration_s=0.05)
     obs, _ = vec.reset(seed=1)
     assert obs.shape == (4, 15) and vec.step(np.zeros((4, 5)))[1].shape == (4,)
+
+
+# a process with two CPU devices (XLA reads the flag when JAX starts): a vector env divided between them
+# against the same envs stepped on one device, through FlightEnv.jit without a batch
+TWO_DEVICES = """
+import json, jax, numpy as np
+import wingbeat
+from wingbeat.sim.envs import GymVectorEnv
+vec = GymVectorEnv(4, duration_s=0.3)
+one = vec.env.jit(vec.env.vector_step)  # no batch: on the first device
+obs, _ = vec.reset(seed=3)
+state = jax.device_put(vec.state, jax.devices()[0])
+gaps, moved = [], 0.0
+for a in np.random.default_rng(1).uniform(-1, 1, (40, 4, 5)):  # 40 ticks: each env ends (0.3 s) and is reset
+    split_obs, reward, *_ = vec.step(a)
+    state, ref_obs, ref_reward, *_ = one(state, a)
+    gaps.append(float(np.abs(split_obs - np.asarray(ref_obs, np.float32)).max()))
+    moved = max(moved, float(np.abs(split_obs - obs).max()))
+print(json.dumps({"devices": len(vec.state.tick.sharding.device_set), "gap": max(gaps), "moved": moved,
+                  "reference_devices": len(state.tick.sharding.device_set)}))
+"""
+
+
+def test_a_vector_env_divides_its_envs_among_the_devices_and_steps_them_as_one_device_does():
+    """With two CPU devices the vector env's state lives on both (each steps half the envs), and its
+    observations are those of the same envs stepped on one device.  Compared as the float32
+    observations the env returns: the two programs differ by rounding (other vector widths), about 1e-16
+    relative, far below float32's 6e-8, so they agree to within one float32 rounding on any CPU."""
+    import json
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "XLA_FLAGS": os.environ.get("XLA_FLAGS", "") + " --xla_force_host_platform_device_count=2"}
+    done = subprocess.run([sys.executable, "-c", TWO_DEVICES], env=env, capture_output=True, text=True, timeout=300)
+    assert done.returncode == 0, done.stderr[-2000:]
+    out = json.loads(done.stdout.strip().splitlines()[-1])
+    assert out["devices"] == 2 and out["reference_devices"] == 1
+    assert out["moved"] > 1e-3  # the envs did move (and were reset)
+    assert out["gap"] <= 1e-6

@@ -32,6 +32,7 @@ EXPECT = {  # a line each example must print: what it shows
     "float32_flights.py": "float32 against float64: positions within 0.0",  # under 0.1 mm
     "quick_compile.py": "compiled with the quick settings: True",
     "compile_log.py": "slowest to compile: jit(<lambda>)",
+    "vector_env_cores.py": f" envs on {os.cpu_count() or 1} devices ({os.cpu_count() or 1} cores)",  # divided among all
 }
 ARGS = {"train_ppo.py": ["--steps", "512", "--envs", "2", "--episodes", "1"]}  # a tiny budget: it runs, not learns
 NEEDS = {"train_ppo.py": "stable_baselines3"}  # the optional extra 'rl'

@@ -25,8 +25,9 @@ XLA_DEFAULTS = {"xla_cpu_use_fusion_emitters": True, "xla_llvm_disable_expensive
 QUICK_OPTIONS = {"xla_cpu_use_fusion_emitters": False, "xla_llvm_disable_expensive_passes": True}  # for one program
 # The test suite's: QUICK, and LLVM's optimisation of the generated code off as well.  Its programs run
 # for well under a second each, so optimised code does not pay for its compiling.  Measured on 2 cores
-# (AMD EPYC, Zen 4), one hour: a fresh-clone suite 315-333 s -> 254 s, compiling 324 -> 207 CPU-s; the
-# numbers agree to rounding (test_compile_flags).  The report keeps QUICK: its batches run for seconds.
+# (AMD EPYC, Zen 4), fresh clones back to back: `make test` 316 -> 262 s, its compiling 324 -> 207 CPU-s
+# (logged); the numbers agree to rounding (test_compile_flags).  The report keeps QUICK: its batches run
+# for seconds, and its tables are a contract.
 SUITE_OPTIONS = {**QUICK_OPTIONS, "xla_backend_optimization_level": 0}
 
 

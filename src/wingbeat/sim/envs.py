@@ -48,6 +48,7 @@ from ..params import load_params
 from ..physics.body import euler_zxy, quaternion_zxy, rotation_matrix
 from ..physics.vehicle import Command, VehicleState
 from ..physics.wind import WindField, wind_field
+from .devices import batch_sharding
 from .drawing import vehicle_outline
 from .plant import CRASH_DIVERGED, CRASH_NONE, FlightState, Plant, SensorState, sense, sensor_start, tick
 from .precision import precision_of, precision_scope, to_precision
@@ -236,11 +237,18 @@ class FlightEnv:
         for name, value in list(vars(self).items()):  # float32: its arrays too, compiled in as constants
             setattr(self, name, to_precision(value, self.precision))
 
-    def jit(self, fn):
+    def jit(self, fn, batch: int | None = None):
         """``jax.jit(fn)`` (``fn``: e.g. ``self.step``, ``jax.vmap(self.reset)``, ``self.vector_step``, which
         is batched already), traced and run in the env's ``numerics.precision``
-        (:func:`wingbeat.precision_scope`): what the Gymnasium and SB3 wrappers step with."""
-        jitted = jax.jit(fn)
+        (:func:`wingbeat.precision_scope`): what the Gymnasium and SB3 wrappers step with.
+
+        ``batch``: the number of environments, the leading axis of every argument and result of ``fn``
+        (as of the three above).  With several JAX devices (on CPU:
+        ``XLA_FLAGS=--xla_force_host_platform_device_count=N``) they are divided among them when it
+        divides evenly, as :func:`wingbeat.fly_batch` divides its flights (:mod:`wingbeat.sim.devices`):
+        the vector envs do this with ``num_envs``, and so step on every core."""
+        split = None if batch is None else batch_sharding(batch)
+        jitted = jax.jit(fn) if split is None else jax.jit(fn, in_shardings=split, out_shardings=split)
         if self.precision == "float64":
             return jitted
 
@@ -520,8 +528,8 @@ class GymVectorEnv(gym.vector.VectorEnv):
         self.single_observation_space, self.single_action_space = _spaces()
         self.observation_space = batch_space(self.single_observation_space, num_envs)
         self.action_space = batch_space(self.single_action_space, num_envs)
-        self._reset = self.env.jit(jax.vmap(self.env.reset))
-        self._step = self.env.jit(self.env.vector_step)
+        self._reset = self.env.jit(jax.vmap(self.env.reset), batch=num_envs)
+        self._step = self.env.jit(self.env.vector_step, batch=num_envs)
 
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)

@@ -40,8 +40,8 @@ def sb3_vec_env(num_envs: int, task: str = "hover", seed: int | None = None, par
             observation_space, action_space = _spaces()
             self.render_mode = None
             super().__init__(num_envs, observation_space, action_space)
-            self._reset_batch = self.env.jit(jax.vmap(self.env.reset))
-            self._step_batch = self.env.jit(self.env.autoreset_step)
+            self._reset_batch = self.env.jit(jax.vmap(self.env.reset), batch=num_envs)
+            self._step_batch = self.env.jit(self.env.autoreset_step, batch=num_envs)
             self._next_seed = seed
             self._actions = None
 

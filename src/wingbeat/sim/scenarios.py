@@ -21,6 +21,7 @@ from ..control.mahjoubi2012 import Mahjoubi2012
 from ..errors import InputError
 from ..params import Params
 from ..physics.wind import low_altitude, wind_field
+from .devices import batch_sharding
 from .plant import CRASH_TILT, Impulse, Inputs, Record, advance, flight_state, rollout, with_sensors
 from .precision import precision_scope, to_precision
 from .scenario_config import SCENARIOS, Scenario, make_scenario  # noqa: F401  (re-exported)
@@ -224,8 +225,6 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
     ``split``, the flights are divided among them when their number divides evenly.  A flight's
     numbers can then differ in the last bit from an unsplit run (other vector widths).
     """
-    from jax.sharding import Mesh, NamedSharding, PartitionSpec
-
     controller = paper_controller(setup) if controller is None else controller
     n = len(scenarios)
     stack = lambda items: jax.tree_util.tree_map(lambda *a: np.stack(a), *items)  # noqa: E731
@@ -238,10 +237,7 @@ def fly_batch(setup: Setup, scenarios: list[Scenario], split: bool = True, contr
     if any(sc.has_wind for sc in scenarios):
         calm = wind_field(duration=scenarios[0].duration_s, dt=setup.controller.dt)  # beside windy flights
         winds = stack([wind(setup, sc) if sc.has_wind else calm for sc in scenarios])
-    devices = jax.devices()
-    sharding = None
-    if split and len(devices) > 1 and n % len(devices) == 0:
-        sharding = NamedSharding(Mesh(np.array(devices), ("flights",)), PartitionSpec("flights"))
+    sharding = batch_sharding(n) if split else None
     return _flown(next(iter(plants.values())), controller, *_start(setup), stack([flight_inputs(setup, sc) for sc in scenarios]),
                   stack([impulse(sc) for sc in scenarios]), winds, batched=True, sharding=sharding,
                   precision=setup.precision)
