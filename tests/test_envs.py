@@ -84,9 +84,12 @@ def test_vector_env_steps_many_at_once_and_resets_the_finished_ones(params):
 # a process with two CPU devices (XLA reads the flag when JAX starts): a vector env divided between them
 # against the same envs stepped on one device, through FlightEnv.jit without a batch
 TWO_DEVICES = """
-import json, jax, numpy as np
+import json, warnings, jax, numpy as np
 import wingbeat
 from wingbeat.sim.envs import GymVectorEnv
+with warnings.catch_warnings(record=True) as odd:
+    warnings.simplefilter("always")
+    GymVectorEnv(3, duration_s=0.3)  # 3 envs on 2 devices: on one, with a warning
 vec = GymVectorEnv(4, duration_s=0.3)
 one = vec.env.jit(vec.env.vector_step)  # no batch: on the first device
 obs, _ = vec.reset(seed=3)
@@ -97,8 +100,16 @@ for a in np.random.default_rng(1).uniform(-1, 1, (40, 4, 5)):  # 40 ticks: each 
     state, ref_obs, ref_reward, *_ = one(state, a)
     gaps.append(float(np.abs(split_obs - np.asarray(ref_obs, np.float32)).max()))
     moved = max(moved, float(np.abs(split_obs - obs).max()))
+# 800 steps of 64 envs dispatched without waiting (about 1 s): each device steps its own envs.  A step in
+# which the devices waited for each other (an all-reduce) aborted the process after 40 s
+split = vec.env.jit(vec.env.vector_step, batch=64)
+long = vec.env.jit(jax.vmap(vec.env.reset), batch=64)(jax.random.split(jax.random.PRNGKey(0), 64))[0]
+for _ in range(800):
+    long = split(long, np.zeros((64, 5)))[0]
+jax.block_until_ready(long)
 print(json.dumps({"devices": len(vec.state.tick.sharding.device_set), "gap": max(gaps), "moved": moved,
-                  "reference_devices": len(state.tick.sharding.device_set)}))
+                  "reference_devices": len(state.tick.sharding.device_set), "long": len(long.tick.sharding.device_set),
+                  "odd": [str(w.message) for w in odd]}))
 """
 
 
@@ -106,7 +117,10 @@ def test_a_vector_env_divides_its_envs_among_the_devices_and_steps_them_as_one_d
     """With two CPU devices the vector env's state lives on both (each steps half the envs), and its
     observations are those of the same envs stepped on one device.  Compared as the float32
     observations the env returns: the two programs differ by rounding (other vector widths), about 1e-16
-    relative, far below float32's 6e-8, so they agree to within one float32 rounding on any CPU."""
+    relative, far below float32's 6e-8, so they agree to within one float32 rounding on any CPU.  A long
+    loop of steps dispatched without waiting ends (a step that waited for the other device's, in an
+    all-reduce, made XLA:CPU abort the process after 40 s); 3 envs, which do not divide, run on one
+    device with a warning."""
     import json
     import os
     import subprocess
@@ -119,3 +133,19 @@ def test_a_vector_env_divides_its_envs_among_the_devices_and_steps_them_as_one_d
     assert out["devices"] == 2 and out["reference_devices"] == 1
     assert out["moved"] > 1e-3  # the envs did move (and were reset)
     assert out["gap"] <= 1e-6
+    assert out["long"] == 2
+    assert len(out["odd"]) == 1 and "a batch of 3 does not divide evenly among the 2 devices" in out["odd"][0]
+
+
+@pytest.mark.parametrize("batch", [0, -2, 2.0, True, "4"])
+def test_a_bad_batch_is_one_clear_error(params, batch):
+    env = FlightEnv(params, "hover", duration_s=0.1)
+    with pytest.raises(wingbeat.InputError, match=r"^batch: must be the number of environments"):
+        env.jit(env.vector_step, batch=batch)
+
+
+def test_arguments_of_another_batch_size_are_refused(params):
+    env = FlightEnv(params, "hover", duration_s=0.1)
+    reset = env.jit(jax.vmap(env.reset), batch=4)
+    with pytest.raises(wingbeat.InputError, match=r"^batch: env.jit was given batch=4.*shape \(3, 2\)"):
+        reset(jax.random.split(jax.random.PRNGKey(0), 3))

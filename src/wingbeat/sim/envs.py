@@ -48,7 +48,7 @@ from ..params import load_params
 from ..physics.body import euler_zxy, quaternion_zxy, rotation_matrix
 from ..physics.vehicle import Command, VehicleState
 from ..physics.wind import WindField, wind_field
-from .devices import batch_sharding
+from .devices import batch_sharding, split_jit
 from .drawing import vehicle_outline
 from .plant import CRASH_DIVERGED, CRASH_NONE, FlightState, Plant, SensorState, sense, sensor_start, tick
 from .precision import precision_of, precision_scope, to_precision
@@ -243,12 +243,18 @@ class FlightEnv:
         (:func:`wingbeat.precision_scope`): what the Gymnasium and SB3 wrappers step with.
 
         ``batch``: the number of environments, the leading axis of every argument and result of ``fn``
-        (as of the three above).  With several JAX devices (on CPU:
+        (as of the three above; checked at each call).  With several JAX devices (on CPU:
         ``XLA_FLAGS=--xla_force_host_platform_device_count=N``) they are divided among them when it
-        divides evenly, as :func:`wingbeat.fly_batch` divides its flights (:mod:`wingbeat.sim.devices`):
-        the vector envs do this with ``num_envs``, and so step on every core."""
-        split = None if batch is None else batch_sharding(batch)
-        jitted = jax.jit(fn) if split is None else jax.jit(fn, in_shardings=split, out_shardings=split)
+        divides evenly, as :func:`wingbeat.fly_batch` divides its flights, each device stepping its own
+        share (:func:`wingbeat.sim.devices.split_jit`): the vector envs do this with ``num_envs``, and
+        so step on every core."""
+        if batch is None:
+            jitted = jax.jit(fn)
+        else:
+            if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 1:
+                raise InputError(f"batch: must be the number of environments, an integer >= 1 (got {batch!r})")
+            split = batch_sharding(int(batch))
+            jitted = _rows_checked(jax.jit(fn) if split is None else split_jit(fn, split), int(batch))
         if self.precision == "float64":
             return jitted
 
@@ -540,6 +546,17 @@ class GymVectorEnv(gym.vector.VectorEnv):
         self.state, obs, reward, terminated, truncated = self._step(self.state, check_actions(actions, self.num_envs))
         return (np.array(obs, np.float32), np.array(reward), np.array(terminated), np.array(truncated),
                 {"crash": np.asarray(self.state.end)})
+
+
+def _rows_checked(jitted, batch: int):
+    """``jitted``, refusing arguments whose leading axis is not ``batch`` long (FlightEnv.jit)."""
+    def call(*args):
+        for leaf in jax.tree_util.tree_leaves(args):
+            if np.ndim(leaf) == 0 or np.shape(leaf)[0] != batch:
+                raise InputError(f"batch: env.jit was given batch={batch}, the leading axis of every argument, "
+                                 f"but got an argument of shape {np.shape(leaf)}")
+        return jitted(*args)
+    return call
 
 
 def check_actions(actions, num_envs: int) -> np.ndarray:
