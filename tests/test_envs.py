@@ -90,20 +90,21 @@ from wingbeat.sim.envs import GymVectorEnv
 with warnings.catch_warnings(record=True) as odd:
     warnings.simplefilter("always")
     GymVectorEnv(3, duration_s=0.3)  # 3 envs on 2 devices: on one, with a warning
-vec = GymVectorEnv(4, duration_s=0.3)
+vec = GymVectorEnv(64, duration_s=0.3)
 one = vec.env.jit(vec.env.vector_step)  # no batch: on the first device
 obs, _ = vec.reset(seed=3)
 state = jax.device_put(vec.state, jax.devices()[0])
 gaps, moved = [], 0.0
-for a in np.random.default_rng(1).uniform(-1, 1, (40, 4, 5)):  # 40 ticks: each env ends (0.3 s) and is reset
+for a in np.random.default_rng(1).uniform(-1, 1, (40, 64, 5)):  # 40 ticks: each env ends (0.3 s) and is reset
     split_obs, reward, *_ = vec.step(a)
     state, ref_obs, ref_reward, *_ = one(state, a)
     gaps.append(float(np.abs(split_obs - np.asarray(ref_obs, np.float32)).max()))
     moved = max(moved, float(np.abs(split_obs - obs).max()))
-# 800 steps of 64 envs dispatched without waiting (about 1 s): each device steps its own envs.  A step in
-# which the devices waited for each other (an all-reduce) aborted the process after 40 s
+# 800 steps dispatched without waiting (about 1 s; the vector env's program, from the cache): each device
+# steps its own envs.  A step in which the devices waited for each other (an all-reduce) aborted the
+# process after 40 s
 split = vec.env.jit(vec.env.vector_step, batch=64)
-long = vec.env.jit(jax.vmap(vec.env.reset), batch=64)(jax.random.split(jax.random.PRNGKey(0), 64))[0]
+long = vec.state
 for _ in range(800):
     long = split(long, np.zeros((64, 5)))[0]
 jax.block_until_ready(long)
@@ -114,7 +115,7 @@ print(json.dumps({"devices": len(vec.state.tick.sharding.device_set), "gap": max
 
 
 def test_a_vector_env_divides_its_envs_among_the_devices_and_steps_them_as_one_device_does():
-    """With two CPU devices the vector env's state lives on both (each steps half the envs), and its
+    """With two CPU devices the vector env's state lives on both (each steps half of 64 envs), and its
     observations are those of the same envs stepped on one device.  Compared as the float32
     observations the env returns: the two programs differ by rounding (other vector widths), about 1e-16
     relative, far below float32's 6e-8, so they agree to within one float32 rounding on any CPU.  A long
