@@ -79,6 +79,15 @@ def test_vector_env_steps_many_at_once_and_resets_the_finished_ones(params):
     vec = gym.make_vec("wingbeat/Hover-v0", num_envs=4, vectorization_mode="vector_entry_point", duration_s=0.05)
     obs, _ = vec.reset(seed=1)
     assert obs.shape == (4, 15) and vec.step(np.zeros((4, 5)))[1].shape == (4,)
+    # its info: the single env's, a row per env; in a 1 mm box the kicked starts leave it at once
+    boxed = gym.make_vec("wingbeat/Hover-v0", num_envs=4, vectorization_mode="vector_entry_point", duration_s=0.05,
+                         box_m=0.001)
+    _, info = boxed.reset(seed=1)
+    assert info["crash"].tolist() == [""] * 4 and info["position"].shape == info["target"].shape == (4, 3)
+    _, _, terminated, _, info = boxed.step(np.zeros((4, 5)))
+    assert terminated.all() and info["crash"].tolist() == ["box"] * 4
+    np.testing.assert_allclose(info["distance"], np.linalg.norm(info["target"] - info["position"], axis=1), rtol=FORMULA)
+    assert (info["distance"] > 0.001).all()  # outside the box
 
 
 # a process with two CPU devices (XLA reads the flag when JAX starts): a vector env divided between them

@@ -537,15 +537,21 @@ class GymVectorEnv(gym.vector.VectorEnv):
         self._reset = self.env.jit(jax.vmap(self.env.reset), batch=num_envs)
         self._step = self.env.jit(self.env.vector_step, batch=num_envs)
 
+    def _info(self) -> dict:
+        """The single env's info as arrays, a row per env (``crash``: its reason, "" while flying)."""
+        s = self.state
+        position, target = np.asarray(s.flight.vehicle.body.position), np.asarray(s.target)
+        return {"position": position, "target": target, "distance": np.linalg.norm(target - position, axis=-1),
+                "crash": np.array(END_REASONS)[np.asarray(s.end)]}
+
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self.state, obs = self._reset(jax.random.split(_seed_key(seed), self.num_envs))
-        return np.array(obs, np.float32), {}
+        return np.array(obs, np.float32), self._info()
 
     def step(self, actions):
         self.state, obs, reward, terminated, truncated = self._step(self.state, check_actions(actions, self.num_envs))
-        return (np.array(obs, np.float32), np.array(reward), np.array(terminated), np.array(truncated),
-                {"crash": np.asarray(self.state.end)})
+        return np.array(obs, np.float32), np.array(reward), np.array(terminated), np.array(truncated), self._info()
 
 
 def _rows_checked(jitted, batch: int):
