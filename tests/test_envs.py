@@ -1,5 +1,7 @@
 """The reinforcement-learning interface: Gymnasium's checker, reproducible seeds, the functional env."""
 
+import warnings
+
 import gymnasium as gym
 import jax
 import jax.numpy as jnp
@@ -88,6 +90,11 @@ def test_vector_env_steps_many_at_once_and_resets_the_finished_ones(params):
     assert terminated.all() and info["crash"].tolist() == ["box"] * 4
     np.testing.assert_allclose(info["distance"], np.linalg.norm(info["target"] - info["position"], axis=1), rtol=FORMULA)
     assert (info["distance"] > 0.001).all()  # outside the box
+    with pytest.warns(UserWarning, match=r"^actions: outside \[-1, 1\]; clipped to the box$"):
+        boxed.step(np.full((4, 5), 2.0))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        boxed.step(np.full((4, 5), 2.0))  # said once
 
 
 # a process with two CPU devices (XLA reads the flag when JAX starts): a vector env divided between them

@@ -536,6 +536,7 @@ class GymVectorEnv(gym.vector.VectorEnv):
         self.action_space = batch_space(self.single_action_space, num_envs)
         self._reset = self.env.jit(jax.vmap(self.env.reset), batch=num_envs)
         self._step = self.env.jit(self.env.vector_step, batch=num_envs)
+        self._warned = False
 
     def _info(self) -> dict:
         """The single env's info as arrays, a row per env (``crash``: its reason, "" while flying)."""
@@ -550,7 +551,11 @@ class GymVectorEnv(gym.vector.VectorEnv):
         return np.array(obs, np.float32), self._info()
 
     def step(self, actions):
-        self.state, obs, reward, terminated, truncated = self._step(self.state, check_actions(actions, self.num_envs))
+        a = check_actions(actions, self.num_envs)
+        if np.any(np.abs(a) > 1.0) and not self._warned:  # once, as the single env
+            warnings.warn("actions: outside [-1, 1]; clipped to the box", UserWarning, stacklevel=2)
+            self._warned = True
+        self.state, obs, reward, terminated, truncated = self._step(self.state, a)
         return np.array(obs, np.float32), np.array(reward), np.array(terminated), np.array(truncated), self._info()
 
 
