@@ -157,12 +157,12 @@ def test_a_vector_env_divides_its_envs_among_the_devices_and_steps_them_as_one_d
 @pytest.mark.parametrize("batch", [0, -2, 2.0, True, "4"])
 def test_a_bad_batch_is_one_clear_error(params, batch):
     env = FlightEnv(params, "hover", duration_s=0.1)
-    with pytest.raises(wingbeat.InputError, match=r"^batch: must be the number of environments"):
+    with pytest.raises(wingbeat.InputError, match=r"^batch: must be the number of rows"):
         env.jit(env.vector_step, batch=batch)
 
 
 def test_arguments_of_another_batch_size_are_refused(params):
     env = FlightEnv(params, "hover", duration_s=0.1)
     reset = env.jit(jax.vmap(env.reset), batch=4)
-    with pytest.raises(wingbeat.InputError, match=r"^batch: env.jit was given batch=4.*shape \(3, 2\)"):
+    with pytest.raises(wingbeat.InputError, match=r"^batch: 4, the leading axis of every argument, but an argument has shape \(3, 2\)"):
         reset(jax.random.split(jax.random.PRNGKey(0), 3))

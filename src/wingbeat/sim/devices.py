@@ -35,12 +35,30 @@ def batch_sharding(n: int):
     return NamedSharding(Mesh(np.array(devices), (AXIS,)), PartitionSpec(AXIS))
 
 
-def split_jit(fn, sharding):
-    """``jax.jit(fn)`` with every argument and result divided by ``sharding`` (batch_sharding's), each
-    device running ``fn`` on its own share (``jax.shard_map``): no step waits for the other devices.  A
+def batch_jit(fn, n: int):
+    """``jax.jit(fn)`` for a batch of ``n`` rows, the leading axis of every argument and result: refused
+    in one line, when traced, for an argument of another length.  With several devices and ``n``
+    dividing evenly (:func:`batch_sharding`), every argument and result is divided among them, each
+    device running ``fn`` on its own share (``jax.shard_map``): no call waits for the other devices.  A
     program that JAX itself partitions joins them wherever it reduces over the batch (a vector env's
     "is any env done?"), and a long loop of such calls dispatched without waiting makes XLA:CPU's
-    collectives time out (40 s) and abort the process.  So ``fn`` must treat the rows of the batch
-    independently (a ``vmap``, or a reduction whose answer only saves work)."""
-    local = jax.shard_map(fn, mesh=sharding.mesh, in_specs=sharding.spec, out_specs=sharding.spec)
-    return jax.jit(local, in_shardings=sharding, out_shardings=sharding)
+    collectives time out (40 s) and abort the process.  So ``fn`` must treat the rows independently
+    (a ``vmap``, or a reduction whose answer only saves work)."""
+    from ..errors import InputError
+
+    if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+        raise InputError(f"batch: must be the number of rows, an integer >= 1 (got {n!r})")
+    sharding = batch_sharding(int(n))
+    local = fn if sharding is None else jax.shard_map(fn, mesh=sharding.mesh, in_specs=sharding.spec,
+                                                      out_specs=sharding.spec)
+
+    def checked(*args):  # Python at trace time only: the shapes are known then
+        for leaf in jax.tree_util.tree_leaves(args):
+            if np.ndim(leaf) == 0 or np.shape(leaf)[0] != n:
+                raise InputError(f"batch: {n}, the leading axis of every argument, but an argument has shape "
+                                 f"{np.shape(leaf)}")
+        return local(*args)
+
+    # the arguments' division left to the program (shard_map's in_specs), not to jit's in_shardings,
+    # which would refuse a batch of another length with JAX's own error before the check above
+    return jax.jit(checked) if sharding is None else jax.jit(checked, out_shardings=sharding)

@@ -48,7 +48,7 @@ from ..params import load_params
 from ..physics.body import euler_zxy, quaternion_zxy, rotation_matrix
 from ..physics.vehicle import Command, VehicleState
 from ..physics.wind import WindField, wind_field
-from .devices import batch_sharding, split_jit
+from .devices import batch_jit
 from .drawing import vehicle_outline
 from .plant import CRASH_DIVERGED, CRASH_NONE, FlightState, Plant, SensorState, sense, sensor_start, tick
 from .precision import precision_of, precision_scope, to_precision
@@ -246,15 +246,9 @@ class FlightEnv:
         (as of the three above; checked at each call).  With several JAX devices (on CPU:
         ``XLA_FLAGS=--xla_force_host_platform_device_count=N``) they are divided among them when it
         divides evenly, as :func:`wingbeat.fly_batch` divides its flights, each device stepping its own
-        share (:func:`wingbeat.sim.devices.split_jit`): the vector envs do this with ``num_envs``, and
+        share (:func:`wingbeat.sim.devices.batch_jit`): the vector envs do this with ``num_envs``, and
         so step on every core."""
-        if batch is None:
-            jitted = jax.jit(fn)
-        else:
-            if isinstance(batch, bool) or not isinstance(batch, (int, np.integer)) or batch < 1:
-                raise InputError(f"batch: must be the number of environments, an integer >= 1 (got {batch!r})")
-            split = batch_sharding(int(batch))
-            jitted = _rows_checked(jax.jit(fn) if split is None else split_jit(fn, split), int(batch))
+        jitted = jax.jit(fn) if batch is None else batch_jit(fn, batch)
         if self.precision == "float64":
             return jitted
 
@@ -484,13 +478,6 @@ class GymEnv(gym.Env):
         self._key = _seed_key(None)
         self._warned = False
 
-    def _info(self) -> dict:
-        s = self.state
-        position = np.asarray(s.flight.vehicle.body.position)
-        return {"position": position, "target": np.asarray(s.target),
-                "distance": float(np.linalg.norm(np.asarray(s.target) - position)),
-                "crash": END_REASONS[int(s.end)]}
-
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         if seed is not None:
@@ -499,7 +486,7 @@ class GymEnv(gym.Env):
         self.state, obs = self._reset(key)
         f = np.asarray(self.state.vehicle)
         vehicle = {"mass": f[0], "inertia": f[1:4], "wing_length": f[4], "b_psi": f[5]}
-        return np.array(obs, np.float32), {**self._info(), "vehicle": vehicle}
+        return np.array(obs, np.float32), {**_info(self.state), "vehicle": vehicle}
 
     def step(self, action):
         a = np.asarray(action, float)
@@ -508,11 +495,9 @@ class GymEnv(gym.Env):
                              f"beta), got {a.shape}")
         if not np.all(np.isfinite(a)):
             raise InputError(f"action: must be finite (got {a.tolist()})")
-        if np.any(np.abs(a) > 1.0) and not self._warned:
-            warnings.warn("action: outside [-1, 1]; clipped to the box", UserWarning, stacklevel=2)
-            self._warned = True
+        self._warned = _warn_if_clipped(a, "action", self._warned)
         self.state, obs, reward, terminated, truncated = self._step(self.state, a)
-        return np.array(obs, np.float32), float(reward), bool(terminated), bool(truncated), self._info()
+        return np.array(obs, np.float32), float(reward), bool(terminated), bool(truncated), _info(self.state)
 
     def render(self):
         if self.render_mode != "rgb_array":
@@ -538,36 +523,32 @@ class GymVectorEnv(gym.vector.VectorEnv):
         self._step = self.env.jit(self.env.vector_step, batch=num_envs)
         self._warned = False
 
-    def _info(self) -> dict:
-        """The single env's info as arrays, a row per env (``crash``: its reason, "" while flying)."""
-        s = self.state
-        position, target = np.asarray(s.flight.vehicle.body.position), np.asarray(s.target)
-        return {"position": position, "target": target, "distance": np.linalg.norm(target - position, axis=-1),
-                "crash": np.array(END_REASONS)[np.asarray(s.end)]}
-
     def reset(self, *, seed: int | None = None, options: dict | None = None):
         super().reset(seed=seed)
         self.state, obs = self._reset(jax.random.split(_seed_key(seed), self.num_envs))
-        return np.array(obs, np.float32), self._info()
+        return np.array(obs, np.float32), _info(self.state)
 
     def step(self, actions):
         a = check_actions(actions, self.num_envs)
-        if np.any(np.abs(a) > 1.0) and not self._warned:  # once, as the single env
-            warnings.warn("actions: outside [-1, 1]; clipped to the box", UserWarning, stacklevel=2)
-            self._warned = True
+        self._warned = _warn_if_clipped(a, "actions", self._warned)
         self.state, obs, reward, terminated, truncated = self._step(self.state, a)
-        return np.array(obs, np.float32), np.array(reward), np.array(terminated), np.array(truncated), self._info()
+        return np.array(obs, np.float32), np.array(reward), np.array(terminated), np.array(truncated), _info(self.state)
 
 
-def _rows_checked(jitted, batch: int):
-    """``jitted``, refusing arguments whose leading axis is not ``batch`` long (FlightEnv.jit)."""
-    def call(*args):
-        for leaf in jax.tree_util.tree_leaves(args):
-            if np.ndim(leaf) == 0 or np.shape(leaf)[0] != batch:
-                raise InputError(f"batch: env.jit was given batch={batch}, the leading axis of every argument, "
-                                 f"but got an argument of shape {np.shape(leaf)}")
-        return jitted(*args)
-    return call
+def _info(s: EnvState) -> dict:
+    """A Gymnasium env's info: position, target [m], distance [m] and the crash's reason ("" while
+    flying); for a vector env's batch of states, arrays with a row per env."""
+    position, target = np.asarray(s.flight.vehicle.body.position), np.asarray(s.target)
+    return {"position": position, "target": target, "distance": np.linalg.norm(target - position, axis=-1),
+            "crash": np.array(END_REASONS)[np.asarray(s.end)]}
+
+
+def _warn_if_clipped(a, name: str, warned: bool) -> bool:
+    """One UserWarning per env for actions outside [-1, 1] (the env clips them); whether it has been given."""
+    if not warned and np.any(np.abs(a) > 1.0):
+        warnings.warn(f"{name}: outside [-1, 1]; clipped to the box", UserWarning, stacklevel=3)
+        return True
+    return warned
 
 
 def check_actions(actions, num_envs: int) -> np.ndarray:
