@@ -243,7 +243,7 @@ class FlightEnv:
         (:func:`wingbeat.precision_scope`): what the Gymnasium and SB3 wrappers step with.
 
         ``batch``: the number of environments, the leading axis of every argument and result of ``fn``
-        (as of the three above; checked at each call).  With several JAX devices (on CPU:
+        (as of the three above; checked when traced, as every new shape is).  With several JAX devices (on CPU:
         ``XLA_FLAGS=--xla_force_host_platform_device_count=N``) they are divided among them when it
         divides evenly, as :func:`wingbeat.fly_batch` divides its flights, each device stepping its own
         share (:func:`wingbeat.sim.devices.batch_jit`): the vector envs do this with ``num_envs``, and
