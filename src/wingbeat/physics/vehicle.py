@@ -32,6 +32,7 @@ from .aero import SpanRule, element_flow, flow_forces, span_rule, wing_forces_tr
 from .body import BodyModel, BodyState, body_model, newton_euler, world_to_body
 from ..params import Params
 from .planform import Planform
+from .trig import sincos
 from .wing import WingModel, pitch_acceleration, pitch_response, split_phase, wing_model
 
 LEFT, RIGHT = 1.0, -1.0  # the sign of y of each wing
@@ -176,15 +177,16 @@ def wing_strokes(model: VehicleModel, t, act: Actuators):
     included in phi') commanded."""
     w = model.wing
     if act.amplitude is None and model.strokes is None:
-        phi = w.phi_0 * jnp.cos(w.omega * t) + act.beta  # Eq 37
-        phi_dot = -w.phi_0 * w.omega * jnp.sin(w.omega * t) + act.beta_dot
+        sin, cos = sincos(w.omega * t)
+        phi = w.phi_0 * cos + act.beta  # Eq 37
+        phi_dot = -w.phi_0 * w.omega * sin + act.beta_dot
         return ((phi, phi_dot),) * 2
     shapes = model.strokes if act.amplitude is None else zip(act.amplitude, act.split)
     out = []
     held = act.amplitude_dot is None  # the shape held: no rates of amplitude and split to add
     for i, (a, tau) in enumerate(shapes):
         theta, rate, d_split = split_phase(w.omega * t, tau)
-        cos, sin = jnp.cos(theta), jnp.sin(theta)
+        sin, cos = sincos(theta)
         if held:
             out.append((a * cos + act.beta, -a * sin * (w.omega * rate) + act.beta_dot))
         else:
@@ -257,8 +259,8 @@ def stroke_kinematics(model: VehicleModel, t, act: Actuators, paired: bool = Fal
         if accel is not None:
             accel = (jnp.stack(accel),) if pairs else accel[:1]
     wings = 1 if paired else 2
-    trig = (jnp.sin(strokes[0][0]), jnp.cos(strokes[0][0])) if shared else None  # its sine and cosine once
-    trig = tuple(trig or (jnp.sin(phi), jnp.cos(phi)) for phi, _ in strokes)
+    trig = sincos(strokes[0][0]) if shared else None  # its sine and cosine once
+    trig = tuple(trig or sincos(phi) for phi, _ in strokes)
     return WingKinematics(strokes * (wings // len(strokes)), trig * (wings // len(trig)), accel, None)
 
 
@@ -297,7 +299,7 @@ def pitch_and_wrench_given(model: VehicleModel, kin: WingKinematics, pitch, act:
     force, torque, rates = [0.0] * 3, [0.0] * 3, []
     for i, (side, (psi, psi_dot), k_rot, psi_0, (_, phi_dot), (sin_phi, cos_phi)) in enumerate(
             zip((jnp.asarray(SIDES),) if paired else (LEFT, RIGHT), (pitch,) if paired else pitch, act.k_rot, act.psi_0, kin.strokes, kin.trig)):
-        sin_psi, cos_psi = jnp.sin(psi), jnp.cos(psi)
+        sin_psi, cos_psi = sincos(psi)
         if kin.flow is None:
             f = wing_forces_trig(w, sin_psi, cos_psi, psi_dot, phi_dot)
         else:

@@ -309,6 +309,7 @@ SHIPPED_TRIMS = "trims.json"  # in wingbeat/presets: the default preset's trim, 
 SHIPPED_PRESETS = (("mahjoubi2012", "tunable-impedance"),)  # what `wingbeat fly` flies unless told otherwise
 # the modules a trim is computed by: a shipped trim is used only while they are as `make trims` read them
 TRIM_SOURCES = ("physics/aero", "physics/body", "control/mahjoubi2012", "control/protocol", "sim/trim", "physics/joint",
+                "physics/trig",
                 "params", "physics/planform", "physics/vehicle", "physics/wing")  # relative to the package folder
 
 
