@@ -23,8 +23,6 @@ from typing import NamedTuple
 
 import jax.numpy as jnp
 
-from .trig import sincos
-
 
 class AddedMass(NamedTuple):
     """Added-mass constants of one wing (:func:`added_mass_forces`), each a span integral [SI]."""
@@ -114,7 +112,7 @@ def wing_forces(model, psi, psi_dot, phi_dot) -> WingForces:
            velocity": alpha' = -psi' in the favourable half-stroke orientation, so F_N,rot = -K |phi'| psi'.
     Eq 26: F_N = F_N,trs + F_N,rot.  Eqs 30-31 project onto lift (z) and thrust (s).
     """
-    return wing_forces_trig(model, *sincos(psi), psi_dot, phi_dot)
+    return wing_forces_trig(model, jnp.sin(psi), jnp.cos(psi), psi_dot, phi_dot)
 
 
 def wing_forces_trig(model, sin_psi, cos_psi, psi_dot, phi_dot) -> WingForces:

@@ -67,7 +67,8 @@ def _kernels64(y0, y1):
     return s, c
 
 
-def _kernels32(x):
+def _sincos32(x):
+    """n, and Cephes' sinf and cosf kernels at x - n pi/2 (float32 throughout)."""
     n = jnp.round(x * INV_PIO2)
     y = ((x - n * F1) - n * F2) - n * F3
     z = y * y
@@ -75,20 +76,23 @@ def _kernels32(x):
 
 
 @jax.custom_jvp
+@jax.jit
 def sincos(x):
-    """(sin x, cos x), elementwise, for float64 or float32 ``x`` (other real types: as float)."""
+    """(sin x, cos x), elementwise, for float64 or float32 ``x`` (any other real type: as float)."""
     x = jnp.asarray(x)
-    if not jnp.issubdtype(x.dtype, jnp.floating):
+    if x.dtype not in (jnp.float32, jnp.float64):
         x = x.astype(float)
     if x.dtype == jnp.float32:
-        n, s, c = _kernels32(x)
+        n, s, c = _sincos32(x)
     else:
         n, y0, y1 = _reduced64(x)
         s, c = _kernels64(y0, y1)
-    quadrant = n - 4.0 * jnp.floor(0.25 * n)  # n mod 4, exactly: 0, 1, 2 or 3
-    sin = jnp.where(quadrant == 0, s, jnp.where(quadrant == 1, c, jnp.where(quadrant == 2, -s, -c)))
-    cos = jnp.where(quadrant == 0, c, jnp.where(quadrant == 1, -s, jnp.where(quadrant == 2, -c, s)))
-    return sin, cos
+    half = jnp.floor(0.5 * n)
+    odd = n != 2.0 * half                     # quadrants 1 and 3: sine and cosine swap
+    flip = half != 2.0 * jnp.floor(0.5 * half)  # quadrants 2 and 3: the sine changes sign
+    sin = jnp.where(odd, c, s)
+    cos = jnp.where(odd, s, c)
+    return jnp.where(flip, -sin, sin), jnp.where(flip != odd, -cos, cos)
 
 
 @sincos.defjvp
@@ -96,6 +100,11 @@ def _sincos_jvp(primals, tangents):
     (x,), (dx,) = primals, tangents
     s, c = sincos(x)
     return (s, c), (c * dx, -s * dx)
+
+
+def library_sincos(x):
+    """(jnp.sin x, jnp.cos x): the C library's, one call an element; compiles faster where it is unrolled."""
+    return jnp.sin(x), jnp.cos(x)
 
 
 def sin(x):

@@ -32,7 +32,7 @@ from .aero import SpanRule, element_flow, flow_forces, span_rule, wing_forces_tr
 from .body import BodyModel, BodyState, body_model, newton_euler, world_to_body
 from ..params import Params
 from .planform import Planform
-from .trig import sincos
+from .trig import library_sincos, sincos as vector_sincos
 from .wing import WingModel, pitch_acceleration, pitch_response, split_phase, wing_model
 
 LEFT, RIGHT = 1.0, -1.0  # the sign of y of each wing
@@ -171,10 +171,11 @@ class Actuators(NamedTuple):
     split_dot: tuple | None = None
 
 
-def wing_strokes(model: VehicleModel, t, act: Actuators):
+def wing_strokes(model: VehicleModel, t, act: Actuators, sincos=library_sincos):
     """(phi, phi') of each wing at time t: the shared phi_0 cos(omega t) + beta (Eqs 22, 37), or each
     wing's split-cycle waveform, configured or (with its lagged amplitude and split, their rates
-    included in phi') commanded."""
+    included in phi') commanded.  ``sincos``: :func:`wingbeat.physics.trig.library_sincos` or its
+    vectorised ``sincos`` (:func:`multirate_step`)."""
     w = model.wing
     if act.amplitude is None and model.strokes is None:
         sin, cos = sincos(w.omega * t)
@@ -195,7 +196,7 @@ def wing_strokes(model: VehicleModel, t, act: Actuators):
     return tuple(out)
 
 
-def wing_stroke_accelerations(model: VehicleModel, t, act: Actuators):
+def wing_stroke_accelerations(model: VehicleModel, t, act: Actuators, sincos=library_sincos):
     """phi'' of each wing, as :func:`wing_strokes` lists them: its phi' differentiated in time (forward
     mode), with the lagged bias and shape moving as they do while a command is held (x' as given,
     and x'' = -rate x' for each lag's rate)."""
@@ -208,7 +209,7 @@ def wing_stroke_accelerations(model: VehicleModel, t, act: Actuators):
             (amplitude, amplitude_dot), (split, split_dot) = along(act.amplitude, act.amplitude_dot), along(act.split,
                                                                                                           act.split_dot)
             moved = moved._replace(amplitude=amplitude, amplitude_dot=amplitude_dot, split=split, split_dot=split_dot)
-        return tuple(phi_dot for _, phi_dot in wing_strokes(model, t + sigma, moved))
+        return tuple(phi_dot for _, phi_dot in wing_strokes(model, t + sigma, moved, sincos))
 
     return jax.jvp(rates, (jnp.zeros(()),), (jnp.ones(()),))[1]
 
@@ -247,11 +248,12 @@ class WingKinematics(NamedTuple):
     flow: tuple | None   # ElementFlow of each wing (body-relative aerodynamics), else None
 
 
-def stroke_kinematics(model: VehicleModel, t, act: Actuators, paired: bool = False) -> WingKinematics:
+def stroke_kinematics(model: VehicleModel, t, act: Actuators, paired: bool = False,
+                      sincos=library_sincos) -> WingKinematics:
     """The stroke part of :class:`WingKinematics` at time t with the actuators ``act`` (``flow`` None)."""
     w = model.wing
-    strokes = wing_strokes(model, t, act)
-    accel = None if w.form is None else wing_stroke_accelerations(model, t, act)  # phi'' of each wing (added mass)
+    strokes = wing_strokes(model, t, act, sincos)
+    accel = None if w.form is None else wing_stroke_accelerations(model, t, act, sincos)  # phi'' of each wing (added mass)
     shared = act.amplitude is None and model.strokes is None  # one phi for both wings
     if paired:
         pairs = len(strokes) == 2 and not shared  # the configured strokes: one per wing, to pair
@@ -265,10 +267,10 @@ def stroke_kinematics(model: VehicleModel, t, act: Actuators, paired: bool = Fal
 
 
 def wing_kinematics(model: VehicleModel, t, act: Actuators, air: AirMotion | None = None,
-                    paired: bool = False, stroke: WingKinematics | None = None) -> WingKinematics:
+                    paired: bool = False, stroke: WingKinematics | None = None, sincos=library_sincos) -> WingKinematics:
     """The :class:`WingKinematics` at time t with the actuators ``act`` and the body moving through the
     air as ``air`` (:func:`pitch_and_wrench`); ``stroke``: its :func:`stroke_kinematics`, if computed."""
-    kin = stroke_kinematics(model, t, act, paired) if stroke is None else stroke
+    kin = stroke_kinematics(model, t, act, paired, sincos) if stroke is None else stroke
     if model.span is None:
         return kin
     still = AirMotion((0.0,) * 3, (0.0,) * 3) if air is None else air
@@ -278,7 +280,7 @@ def wing_kinematics(model: VehicleModel, t, act: Actuators, air: AirMotion | Non
 
 
 def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators, air: AirMotion | None = None,
-                     paired: bool = False):
+                     paired: bool = False, sincos=library_sincos):
     """Eq 29 for both wings and their total force and moment on the body (Eqs 34-35).
 
     ``pitch`` is ((psi, psi') left, (psi, psi') right); returns its time derivative and the wrench
@@ -288,12 +290,14 @@ def pitch_and_wrench(model: VehicleModel, t, pitch, act: Actuators, air: AirMoti
     ``paired``: both wings as one, whose values are (left, right) arrays: ``pitch`` is (psi, psi'),
     each per-wing field of ``act`` holds one such array, and the derivative comes back so.  Every
     wing formula is elementwise, so one pass computes both wings: fewer, larger kernels, which is
-    what a single flight's time is made of.
+    what a single flight's time is made of.  ``sincos``: as for :func:`wing_strokes`.
     """
-    return pitch_and_wrench_given(model, wing_kinematics(model, t, act, air, paired), pitch, act, paired)
+    return pitch_and_wrench_given(model, wing_kinematics(model, t, act, air, paired, sincos=sincos), pitch, act, paired,
+                                  sincos)
 
 
-def pitch_and_wrench_given(model: VehicleModel, kin: WingKinematics, pitch, act: Actuators, paired: bool = False):
+def pitch_and_wrench_given(model: VehicleModel, kin: WingKinematics, pitch, act: Actuators, paired: bool = False,
+                           sincos=library_sincos):
     """:func:`pitch_and_wrench` with the wings' kinematics given (:func:`wing_kinematics`)."""
     w = model.wing
     force, torque, rates = [0.0] * 3, [0.0] * 3, []
@@ -444,7 +448,14 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     body's motion through the air during the wing substeps, before the body step is taken: it is
     extrapolated linearly from the step's start, with the body's acceleration there (the wings'
     wrench at t gives it), so that the coupling error is second order in h, like the rest of the step.
+
+    The scanned substeps take their sines and cosines from :func:`wingbeat.physics.trig.sincos`,
+    arithmetic that XLA:CPU vectorises, where the unrolled ones call the C library
+    (``library_sincos``): in a loop body the arithmetic is compiled once and pays for itself (a batch
+    of 1024 runs 1.7 times faster); unrolled, every copy of it lengthens the compile (a trim's by 57 %)
+    while a single flight gains 8 % (docs/conventions.md, "Sine and cosine").
     """
+    sincos = vector_sincos if scan_substeps else library_sincos
     hw = h / substeps
     b = s[:4]  # position, velocity, attitude, rates: arrays when paired, tuples of scalars when not
     if paired:  # one side whose fields are (left, right) arrays, and a command to match
@@ -472,7 +483,7 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     air_at, k1_body = None, None  # air_at(sigma): the body's motion through the air sigma after t
     if model.span is not None:
         air0 = air_motion(b, wind_b)
-        k1_body = body(0, b, pitch_and_wrench(model, t, pitch, actuators(0.0), air0, paired)[1])
+        k1_body = body(0, b, pitch_and_wrench(model, t, pitch, actuators(0.0), air0, paired, sincos)[1])
         accel = k1_body[1]
         if wind_b is not None:
             # d/dt (v - R^T w) = v' - R^T w' + omega x (R^T w): the wind's own change, and the body turning in it
@@ -491,10 +502,10 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         sigma = j * 0.5 * hw
         act = actuators(sigma)
         stroke = None if strokes is None else jax.tree_util.tree_map(lambda a: a[j], strokes)
-        return act, wing_kinematics(model, t + sigma, act, None if air_at is None else air_at(sigma), paired, stroke)
+        return act, wing_kinematics(model, t + sigma, act, None if air_at is None else air_at(sigma), paired, stroke, sincos)
 
     def f(stage_, y):
-        return pitch_and_wrench_given(model, stage_[1], y, stage_[0], paired)
+        return pitch_and_wrench_given(model, stage_[1], y, stage_[0], paired, sincos)
 
     def wing_step(pitch, stages):
         """One RK4 substep from ``pitch``, with the stages at its start, middle and end."""
@@ -511,7 +522,7 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         # stage needs the wrench at the pitch of the middle: the outer scan keeps that pitch.  The
         # stroke and its sine and cosine at every stage are computed ahead, once (in the scan, each
         # blade element's air would compute them again)
-        strokes = jax.vmap(lambda j: stroke_kinematics(model, t + j * 0.5 * hw, actuators(j * 0.5 * hw), paired))(
+        strokes = jax.vmap(lambda j: stroke_kinematics(model, t + j * 0.5 * hw, actuators(j * 0.5 * hw), paired, sincos))(
             jnp.arange(2 * substeps + 1))
 
         def substep(p, i):

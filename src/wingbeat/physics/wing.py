@@ -27,7 +27,6 @@ from .aero import DICKINSON_CN_SLOPE, AddedMass, AeroForm, WingForces, added_mas
 from ..cache import use_compilation_cache
 from ..params import Params
 from .planform import Planform, blade_element_constants
-from .trig import sincos
 
 # Every program the package compiles evaluates a wing (a cycle average, a flight: physics/vehicle.py imports
 # this module), so JAX's persistent compilation cache is switched on here, whatever the entry point.
@@ -192,7 +191,7 @@ def _derivative(model, k_rot, psi_0, y, phi_dot):
         return jnp.stack([psi_dot, pitch_acceleration(model, k_rot, psi_0, psi, psi_dot, f.normal),
                           f.lift, f.thrust]), f
     phi_dot, phi_ddot = phi_dot[0], phi_dot[1]
-    sin_psi, cos_psi = sincos(psi)
+    sin_psi, cos_psi = jnp.sin(psi), jnp.cos(psi)
     psi_ddot, f = pitch_response(model, k_rot, psi_0, psi, sin_psi, cos_psi, psi_dot, phi_dot, phi_ddot,
                                  wing_forces(model, psi, psi_dot, phi_dot))
     return jnp.stack([psi_dot, psi_ddot, f.lift, f.thrust]), f
