@@ -1,10 +1,12 @@
-"""Sine and cosine as elementwise arithmetic, which XLA:CPU vectorises (the flights' wing pitch and stroke).
+"""Sine and cosine as elementwise arithmetic, which XLA:CPU vectorises (a flight's scanned wing substeps).
 
 XLA:CPU (jaxlib 0.10.2) compiles ``jnp.sin`` and ``jnp.cos`` to a call of the C library's scalar
 function for each element, which no compiler flag changes.  Measured with ``perf`` on 1024 batched
 target seeks (paper's wings, one core), those calls took three quarters of the flight's time.  The
 same functions written as arithmetic (a reduction by pi/2, then a polynomial on [-pi/4, pi/4])
-compile to vector instructions: 16 -> 3 ns an element in float64 on the machine of docs/api.md.
+compile to vector instructions: 16 -> 2-3 ns an element in float64 on the machine of docs/api.md.
+They cost compile time for every copy in a program, so :func:`wingbeat.physics.vehicle.multirate_step`
+uses them in its scanned substeps only (docs/conventions.md, "Sine and cosine").
 
 - float64: fdlibm's reduction in one Cody-Waite step (pi/2 in two parts, the first with 33
   significant bits, the remainder kept as a tail) and its kernels __kernel_sin and __kernel_cos
@@ -18,7 +20,8 @@ compile to vector instructions: 16 -> 3 ns an element in float64 on the machine 
   Near a zero of a large argument the relative error grows, but x itself is uncertain there by
   2^-24 |x|, far more.
 
-Derivatives are exact: d sin = cos dx, d cos = -sin dx (``jax.custom_jvp``), to any order.
+Derivatives are exact: d sin = cos dx, d cos = -sin dx (``jax.custom_jvp``), to any order.  The
+function is jitted, so that a program traces it once for each shape, not at every call.
 """
 
 from __future__ import annotations
