@@ -30,6 +30,11 @@ import os
 # two CPU devices for the batched flights (must precede the first JAX import)
 os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=2")
 
+import warnings  # noqa: E402
+
+# several rows fly an odd batch on purpose, so that it runs on one device: not a mistake to warn of
+warnings.filterwarnings("ignore", message="a batch of .* does not divide evenly")
+
 import dataclasses  # noqa: E402
 import math  # noqa: E402
 import platform  # noqa: E402
@@ -182,6 +187,32 @@ setup, sc = F.setup(load_params()), S.make_scenario(name="target-seek")
 S.fly(setup, sc)
 print(min(S.fly(setup, sc)[1] for _ in range(15)))
 """
+
+
+ONE_CORE_BATCH = """
+import os, sys, time
+os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core: XLA:CPU then runs no task of its own beside
+from wingbeat.params import load_params, with_overrides
+from wingbeat.sim import trim as F, scenarios as S
+n, precision = int(sys.argv[1]), sys.argv[2]
+setup = F.setup(with_overrides(load_params(), numerics={"precision": precision}))
+batch = [S.make_scenario(name="target-seek", noise_pos_mm=2, noise_ang_deg=1, seed=i) for i in range(n)]
+S.fly_batch(setup, batch)
+cpu = []
+for _ in range(2):
+    c = time.process_time()
+    S.fly_batch(setup, batch)
+    cpu.append(time.process_time() - c)
+print(min(cpu))
+"""
+
+
+def one_core_seconds(n: int, precision: str) -> float:
+    """CPU seconds of ``n`` batched 6 s seeks in a process held to one core and one JAX device."""
+    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
+    done = subprocess.run([sys.executable, "-c", ONE_CORE_BATCH, str(n), precision], env=env, capture_output=True,
+                          text=True, check=True)
+    return float(done.stdout.split()[-1])
 
 
 def hot_flight_seconds() -> float:
@@ -419,6 +450,10 @@ def bench_precision(n=1024, n_physical=256):
                 f"   goal {2000 if p == 'float64' else 4000:,}: {_met(rate >= (2000 if p == 'float64' else 4000))}")
             print(f"  {label:32s} {count} flights, {p}  {wall:6.2f} s wall, {cpu:6.2f} s CPU -> "
                   f"{rate:7,.0f} simulated s per CPU-s{goal}")
+            if label == "paper's wings":  # the same batch on one core (with two devices XLA:CPU's runtime costs more CPU)
+                rate = count * 6.0 / one_core_seconds(count, p)
+                print(f"  {label:32s} {count} flights, {p}  on one core, one device      -> {rate:7,.0f} simulated s per CPU-s"
+                      f"   goal {2000 if p == 'float64' else 4000:,}: {_met(rate >= (2000 if p == 'float64' else 4000))}")
         print(f"  {label:32s} float32: {out['float64'][1] / out['float32'][1]:.2f} x float64's speed; "
               f"{(apart < 1e-3).sum()} of {count} flights within 1 mm of float64's (median {np.median(apart) * 1e3:.3f} mm); "
               f"within 5 cm of the target at 6 s: {arrived[0]:.1%} float64, {arrived[1]:.1%} float32")
