@@ -1,7 +1,7 @@
 """The vectorised sine and cosine (physics/trig.py) against the C library's and exact values.
 
 The reference is numpy's (the C library's, correctly rounded or within 1 ulp of it on any common
-platform) and, near multiples of pi/2 where the reduction's tail matters, an exact Decimal value.
+platform) and, near multiples of pi/2 where the remainder x - n pi/2 is all that is left, an exact Decimal value.
 Our own results can move by an ulp with the machine's contraction of products and sums into FMA,
 so float64 is held to 2 ulp of numpy (1 measured here) and float32 to 3 (2 measured).
 """
@@ -36,7 +36,7 @@ def test_float64_within_two_ulp_of_the_c_library(width):
     assert np.mean(np.asarray(s) != np.sin(x)) < 0.08 and np.mean(np.asarray(c) != np.cos(x)) < 0.08
 
 
-def test_float64_near_right_angles_keeps_the_reduction_tail():
+def test_float64_near_right_angles_keeps_the_remainder():
     """fl(k pi/2) is within an ulp of a zero of sin or cos; the value there is the tiny remainder
     x - k pi/2, which the reduction must carry: held to 2e-26 |k| absolute (docs in trig.py)."""
     getcontext().prec = 60
