@@ -30,10 +30,6 @@ import os
 # two CPU devices for the batched flights (must precede the first JAX import)
 os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=2")
 
-import warnings  # noqa: E402
-
-# several rows fly an odd batch on purpose, so that it runs on one device: not a mistake to warn of
-warnings.filterwarnings("ignore", message="a batch of .* does not divide evenly")
 
 import dataclasses  # noqa: E402
 import math  # noqa: E402
@@ -241,18 +237,18 @@ def bench_flight():
     batch = [S.make_scenario(name="target-seek", noise_pos_mm=2, noise_ang_deg=1, seed=i) for i in range(n)]
     S.fly_batch(setup, batch)  # compile, sharded over the devices
     sharded = best_of(lambda: S.fly_batch(setup, batch), repeats=2)
-    # the same on one device: a batch size that does not divide over two devices runs unsplit
-    S.fly_batch(setup, batch[:-1])
-    one_device = best_of(lambda: S.fly_batch(setup, batch[:-1]), repeats=2) * n / (n - 1)
+    # the same on one device
+    S.fly_batch(setup, batch, split=False)
+    one_device = best_of(lambda: S.fly_batch(setup, batch, split=False), repeats=2)
 
     # the same batch with the wing substeps unrolled (Plant.unrolled_substeps, the other compiled form)
     scanned_plant = S.flight_plant
     S.flight_plant = lambda *a, **k: dataclasses.replace(scanned_plant(*a, **k), unrolled_substeps=True)
     try:
         t = time.perf_counter()
-        S.fly_batch(setup, batch[:-1])
+        S.fly_batch(setup, batch, split=False)
         unrolled_first = time.perf_counter() - t
-        unrolled = best_of(lambda: S.fly_batch(setup, batch[:-1]), repeats=2) * n / (n - 1)
+        unrolled = best_of(lambda: S.fly_batch(setup, batch, split=False), repeats=2)
     finally:
         S.flight_plant = scanned_plant
     t = time.perf_counter()
@@ -300,9 +296,9 @@ def bench_moving_air(n=256):
         one = S.make_scenario(name="target-seek", **fields)
         S.fly(setup, one)
         single = best_of(lambda: S.fly(setup, one))
-        batch = [S.make_scenario(name="target-seek", seed=i, **fields) for i in range(n - 1)]  # odd: one device
-        S.fly_batch(setup, batch)
-        many = best_of(lambda: S.fly_batch(setup, batch), repeats=2) * n / (n - 1)
+        batch = [S.make_scenario(name="target-seek", seed=i, **fields) for i in range(n)]
+        S.fly_batch(setup, batch, split=False)
+        many = best_of(lambda: S.fly_batch(setup, batch, split=False), repeats=2)
         base = base or (single, many)
         print(f"  {label:40s} {single * 1e3:7.1f} ms ({single / base[0] - 1:+.0%})   {n}: {many:6.2f} s "
               f"({many / base[1] - 1:+.0%})")
@@ -324,12 +320,13 @@ def bench_physical(n=256):
         print(f"  design, {label:30s} {time.perf_counter() - begin:6.1f} s (placement + orbit + tick maps + Riccati)")
     s = flight_setup(placed)
     one = S.make_scenario(name="target-seek")
-    batch = [S.make_scenario(name="target-seek", seed=i) for i in range(n - 1)]
+    batch = [S.make_scenario(name="target-seek", seed=i) for i in range(n)]
     times = {}
     for name, ctrl in (("paper's controller (baseline)", S.paper_controller(s)), ("periodic LQG", d.controller)):
         S.fly(s, one, ctrl)
-        S.fly_batch(s, batch, controller=ctrl)
-        times[name] = (best_of(lambda: S.fly(s, one, ctrl)), best_of(lambda: S.fly_batch(s, batch, controller=ctrl), 2))
+        S.fly_batch(s, batch, split=False, controller=ctrl)
+        times[name] = (best_of(lambda: S.fly(s, one, ctrl)),
+                       best_of(lambda: S.fly_batch(s, batch, split=False, controller=ctrl), 2))
     (base, *_), (single, many) = times.values(), times["periodic LQG"]
     for name, (t1, tn) in times.items():
         print(f"  {name:32s} one {t1 * 1e3:7.1f} ms ({t1 / base[0]:.2f}x)   {n}: {tn:6.2f} s ({tn / base[1]:.2f}x)")
@@ -392,15 +389,15 @@ def bench_waveforms(n=256):
     state = setup.trim.state
     commanded = setup._replace(trim=setup.trim._replace(state=state._replace(amplitude=np.full(2, a), split=np.full(2, 0.5))))
     sc = S.make_scenario(name="target-seek")
-    batch = [S.make_scenario(name="target-seek", seed=i) for i in range(n - 1)]  # odd: one device
+    batch = [S.make_scenario(name="target-seek", seed=i) for i in range(n)]
     print(f"stroke waveforms: 6 s target-seek, one flight and {n} flights (vmap, 1 device), default preset")
     base = None
     for label, s in (("shared sinusoid (baseline)", setup), ("configured per-wing waveform, split 0.5", configured),
                      ("per-flight stroke state (split-cycle), held", commanded)):
         rec, _ = S.fly(s, sc)
         single = best_of(lambda: S.fly(s, sc))
-        S.fly_batch(s, batch)
-        many = best_of(lambda: S.fly_batch(s, batch), repeats=2) * n / (n - 1)
+        S.fly_batch(s, batch, split=False)
+        many = best_of(lambda: S.fly_batch(s, batch, split=False), repeats=2)
         if base is None:
             base, reference = (single, many), rec
         gap = float(np.abs(rec.position - reference.position).max())
