@@ -452,8 +452,9 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     The scanned substeps take their sines and cosines from :func:`wingbeat.physics.trig.sincos`,
     arithmetic that XLA:CPU vectorises, where the unrolled ones call the C library
     (``library_sincos``): in a loop body the arithmetic is compiled once and pays for itself (a batch
-    of 1024 runs 1.7 times faster); unrolled, every copy of it lengthens the compile (a trim's by 57 %)
-    while a single flight gains 8 % (docs/conventions.md, "Sine and cosine").
+    of 1024 runs 1.7 times faster); unrolled, every copy of it lengthens the compile (used everywhere,
+    it lengthened a trim's compile by 57 % and the suite by 77 s) while a single flight gains 8 %
+    (docs/conventions.md, "Sine and cosine").
     """
     sincos = vector_sincos if scan_substeps else library_sincos
     hw = h / substeps
