@@ -12,7 +12,7 @@ import numpy as np
 
 import wingbeat
 from wingbeat import cache
-from wingbeat.compile_flags import QUICK, SUITE, XLA_DEFAULTS, quick_compile
+from wingbeat.compile_flags import QUICK, SUITE, XLA_DEFAULTS, optimising, quick_compile
 
 
 def test_quick_compile_adds_its_flags_and_keeps_the_users(monkeypatch):
@@ -47,6 +47,14 @@ def test_importing_the_package_starts_no_jax_backend():
     assert done.returncode == 0, done.stderr[-2000:]
     count, applied = done.stdout.split()
     assert int(count) > 40 and applied == "True"
+
+
+def test_optimising_is_off_only_where_llvms_optimisation_is(monkeypatch):
+    monkeypatch.setenv("XLA_FLAGS", " ".join(SUITE))
+    assert not optimising()  # the suite's: the vectorised sine and cosine left out (physics.trig)
+    for flags in (QUICK, ("--xla_backend_optimization_level=2",), ()):
+        monkeypatch.setenv("XLA_FLAGS", " ".join(flags))
+        assert optimising(), flags
 
 
 def test_what_compiled_code_computed_is_cached_under_the_flags(monkeypatch):

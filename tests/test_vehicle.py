@@ -168,14 +168,21 @@ def _shaped(state: VehicleState, amplitude, split) -> VehicleState:
 
 
 @pytest.mark.parametrize("case", ["paper", "body-relative in wind", "configured strokes", "commanded strokes",
-                                  "commanded strokes, substeps scanned", "body-relative in wind, substeps scanned"])
-def test_paired_wings_integrate_the_same_vehicle(params, case):
+                                  "commanded strokes, substeps scanned", "body-relative in wind, substeps scanned",
+                                  "commanded strokes, substeps scanned, vectorised sine",
+                                  "body-relative in wind, substeps scanned, vectorised sine"])
+def test_paired_wings_integrate_the_same_vehicle(params, case, monkeypatch):
     """Both wings as one (left, right) pair of arrays (what single flights run) against one wing at a
-    time (what vmapped batches run): the same formulas, so the same state to rounding."""
+    time (what vmapped batches run): the same formulas, so the same state to rounding.  "vectorised
+    sine": the scanned substeps with trig.sincos, as they run where LLVM optimises (the suite turns it
+    off, and multirate_step then takes the C library's)."""
     from wingbeat.params import with_dotted
+    from wingbeat.physics import vehicle
     from wingbeat.physics.vehicle import flatten, multirate_step, unflatten
 
-    scanned = case.endswith("scanned")
+    scanned = "scanned" in case
+    if case.endswith("vectorised sine"):
+        monkeypatch.setattr(vehicle, "optimising", lambda: True)
     case = case.split(",")[0]
     p = {"paper": params, "commanded strokes": params,
          "body-relative in wind": with_dotted(params, {"aero.body_relative": True}),

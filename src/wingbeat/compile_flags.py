@@ -61,6 +61,12 @@ def flags() -> str:
     return " ".join(sorted(os.environ.get("XLA_FLAGS", "").split()))
 
 
+def optimising() -> bool:
+    """False when ``$XLA_FLAGS`` turns LLVM's optimisation of the generated code off (as :data:`SUITE`
+    does): code that pays only once LLVM vectorises it (:mod:`wingbeat.physics.trig`) is then left out."""
+    return "--xla_backend_optimization_level=0" not in flags().split()
+
+
 def _backend_started() -> bool:
     if "jax" not in sys.modules:
         return False

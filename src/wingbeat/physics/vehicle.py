@@ -30,6 +30,7 @@ from jax import lax
 
 from .aero import SpanRule, element_flow, flow_forces, span_rule, wing_forces_trig
 from .body import BodyModel, BodyState, body_model, newton_euler, world_to_body
+from ..compile_flags import optimising
 from ..params import Params
 from .planform import Planform
 from .trig import library_sincos, sincos as vector_sincos
@@ -454,9 +455,11 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     (``library_sincos``): in a loop body the arithmetic is compiled once and pays for itself (a batch
     of 1024 runs 1.7 times faster); unrolled, every copy of it lengthens the compile (used everywhere,
     it lengthened a trim's compile by 57 % and the suite by 77 s) while a single flight gains 8 %
-    (docs/conventions.md, "Sine and cosine").
+    (docs/conventions.md, "Sine and cosine").  With LLVM's optimisation off (``compile_flags.SUITE``, the
+    test suite) the arithmetic is not vectorised and only lengthens the compile, so the C library's is
+    used there too (measured: the suite's compiling 227 -> 309 s with it).
     """
-    sincos = vector_sincos if scan_substeps else library_sincos
+    sincos = vector_sincos if scan_substeps and optimising() else library_sincos
     hw = h / substeps
     b = s[:4]  # position, velocity, attitude, rates: arrays when paired, tuples of scalars when not
     if paired:  # one side whose fields are (left, right) arrays, and a command to match
