@@ -32,6 +32,7 @@ os.environ.setdefault("XLA_FLAGS", "--xla_force_host_platform_device_count=2")
 
 
 import dataclasses  # noqa: E402
+import json  # noqa: E402
 import math  # noqa: E402
 import platform  # noqa: E402
 import shutil  # noqa: E402
@@ -185,30 +186,40 @@ print(min(S.fly(setup, sc)[1] for _ in range(15)))
 """
 
 
-ONE_CORE_BATCH = """
-import os, sys, time
+ONE_CORE = """
+import json, os, sys, time
 os.sched_setaffinity(0, {sorted(os.sched_getaffinity(0))[0]})  # one core: XLA:CPU then runs no task of its own beside
-from wingbeat.params import load_params, with_overrides
+from wingbeat.params import load_params, with_dotted
 from wingbeat.sim import trim as F, scenarios as S
-n, precision = int(sys.argv[1]), sys.argv[2]
-setup = F.setup(with_overrides(load_params(), numerics={"precision": precision}))
-batch = [S.make_scenario(name="target-seek", noise_pos_mm=2, noise_ang_deg=1, seed=i) for i in range(n)]
-S.fly_batch(setup, batch)
-cpu = []
-for _ in range(2):
-    c = time.process_time()
-    S.fly_batch(setup, batch)
-    cpu.append(time.process_time() - c)
-print(min(cpu))
+n, dotted, fields, single = int(sys.argv[1]), json.loads(sys.argv[2]), json.loads(sys.argv[3]), sys.argv[4] == "1"
+setup = F.setup(with_dotted(load_params(), dotted))
+
+
+def cpu_seconds(run, repeats=2):
+    run()  # compile
+    cpu = []
+    for _ in range(repeats):
+        c = time.process_time()
+        run()
+        cpu.append(time.process_time() - c)
+    return min(cpu)
+
+
+one = S.make_scenario(name="target-seek", **fields)
+batch = [S.make_scenario(name="target-seek", seed=i, **fields) for i in range(n)]
+print(cpu_seconds(lambda: S.fly(setup, one), 5) if single else 0.0, cpu_seconds(lambda: S.fly_batch(setup, batch)))
 """
 
 
-def one_core_seconds(n: int, precision: str) -> float:
-    """CPU seconds of ``n`` batched 6 s seeks in a process held to one core and one JAX device."""
+def one_core_seconds(n: int, dotted: dict | None = None, single: bool = False, **fields) -> tuple[float, float]:
+    """CPU seconds of one 6 s seek (if ``single``; else 0) and of ``n`` batched ones, the default preset with
+    ``dotted`` overrides and the scenario ``fields``, in a process held to one core and one JAX device: a
+    measure that neither the other core's load nor XLA:CPU's spreading of kernels over both moves."""
     env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
-    done = subprocess.run([sys.executable, "-c", ONE_CORE_BATCH, str(n), precision], env=env, capture_output=True,
-                          text=True, check=True)
-    return float(done.stdout.split()[-1])
+    args = [str(n), json.dumps(dotted or {}), json.dumps(fields), "1" if single else "0"]
+    done = subprocess.run([sys.executable, "-c", ONE_CORE, *args], env=env, capture_output=True, text=True, check=True)
+    one, many = map(float, done.stdout.split()[-2:])
+    return one, many
 
 
 def hot_flight_seconds() -> float:
@@ -277,28 +288,21 @@ def bench_flight():
 
 
 def bench_moving_air(n=256):
-    """What body-relative blade elements and Dryden turbulence cost, against today's flight, same run."""
-    from wingbeat.sim import trim as F
-    from wingbeat.sim import scenarios as S
-    from wingbeat.params import with_dotted
+    """What body-relative blade elements and Dryden turbulence cost, against today's flight, same run.
 
-    paper = load_params()
-    variants = [("paper's wings, still air (baseline)", paper, {}),
-                ("paper's wings, turbulence 0.3 m/s", paper, {"turbulence_m_s": 0.3}),
-                ("body-relative wings, still air", with_dotted(paper, {"aero.body_relative": True}), {}),
-                ("body-relative wings, turbulence", with_dotted(paper, {"aero.body_relative": True}), {"turbulence_m_s": 0.3}),
-                ("body-relative, 2 span nodes, still air", with_dotted(paper, {"aero.body_relative": True,
-                                                                                "numerics.span_nodes": 2}), {})]
-    print(f"moving air: 6 s target-seek, one flight and {n} flights (vmap, 1 device), default preset")
+    Each row in its own process held to one core (:func:`one_core_seconds`): unpinned, XLA:CPU spreads a
+    single device's kernels over both cores and the ratios moved by 20 points between runs."""
+    body_relative = {"aero.body_relative": True}
+    variants = [("paper's wings, still air (baseline)", {}, {}),
+                ("paper's wings, turbulence 0.3 m/s", {}, {"turbulence_m_s": 0.3}),
+                ("body-relative wings, still air", body_relative, {}),
+                ("body-relative wings, turbulence", body_relative, {"turbulence_m_s": 0.3}),
+                ("body-relative, 2 span nodes, still air", {**body_relative, "numerics.span_nodes": 2}, {})]
+    print(f"moving air: 6 s target-seek, one flight and {n} flights (vmap), default preset, CPU s on one core "
+          f"(goals: body-relative +30 %, with turbulence +60 %)")
     base = None
-    for label, params, fields in variants:
-        setup = F.setup(params)
-        one = S.make_scenario(name="target-seek", **fields)
-        S.fly(setup, one)
-        single = best_of(lambda: S.fly(setup, one))
-        batch = [S.make_scenario(name="target-seek", seed=i, **fields) for i in range(n)]
-        S.fly_batch(setup, batch, split=False)
-        many = best_of(lambda: S.fly_batch(setup, batch, split=False), repeats=2)
+    for label, dotted, fields in variants:
+        single, many = one_core_seconds(n, dotted, single=True, **fields)
         base = base or (single, many)
         print(f"  {label:40s} {single * 1e3:7.1f} ms ({single / base[0] - 1:+.0%})   {n}: {many:6.2f} s "
               f"({many / base[1] - 1:+.0%})")
@@ -448,7 +452,7 @@ def bench_precision(n=1024, n_physical=256):
             print(f"  {label:32s} {count} flights, {p}  {wall:6.2f} s wall, {cpu:6.2f} s CPU -> "
                   f"{rate:7,.0f} simulated s per CPU-s{goal}")
             if label == "paper's wings":  # the same batch on one core (with two devices XLA:CPU's runtime costs more CPU)
-                rate = count * 6.0 / one_core_seconds(count, p)
+                rate = count * 6.0 / one_core_seconds(count, {"numerics.precision": p}, noise_pos_mm=2, noise_ang_deg=1)[1]
                 print(f"  {label:32s} {count} flights, {p}  on one core, one device      -> {rate:7,.0f} simulated s per CPU-s"
                       f"   goal {2000 if p == 'float64' else 4000:,}: {_met(rate >= (2000 if p == 'float64' else 4000))}")
         print(f"  {label:32s} float32: {out['float64'][1] / out['float32'][1]:.2f} x float64's speed; "

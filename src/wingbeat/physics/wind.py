@@ -36,6 +36,7 @@ the sum of three parts (world frame, z up, m/s):
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import NamedTuple
 
@@ -142,10 +143,25 @@ def dryden_series(sigma, scale, speed: float, dt: float, n: int, rng: np.random.
     lead = max(math.ceil(20 * (L / speed) / dt) for L in _per_axis(scale))
     white = rng.standard_normal((lead + n, 3)) * math.sqrt(math.pi / dt)
     out = np.empty((n, 3))
-    for i, (num, den) in enumerate(dryden_filters(sigma, scale, speed)):
-        b, a, _ = signal.cont2discrete((num, den), dt, method="zoh")
-        out[:, i] = signal.lfilter(np.ravel(b), a, white[:, i])[lead:]
+    for i, (b, a) in enumerate(_discrete_filters(_per_axis(sigma), _per_axis(scale), float(speed), float(dt))):
+        out[:, i] = signal.lfilter(b, a, white[:, i])[lead:]
     return out
+
+
+@functools.lru_cache(maxsize=64)
+def _discrete_filters(sigma: tuple, scale: tuple, speed: float, dt: float) -> tuple:
+    """:func:`dryden_filters` discretised (zero-order hold), each as (b, a): kept, because a batch's
+    flights share them and scipy's conversion took three quarters of a turbulent flight's preparation
+    (256 flights: 0.29 of 0.48 s)."""
+    from scipy import signal
+
+    out = []
+    for num, den in dryden_filters(sigma, scale, speed):
+        b, a, _ = signal.cont2discrete((num, den), dt, method="zoh")
+        b, a = np.ravel(b), np.asarray(a)
+        b.flags.writeable = a.flags.writeable = False  # shared between calls
+        out.append((b, a))
+    return tuple(out)
 
 
 def sweeping_speed(steady, sigma) -> float:
