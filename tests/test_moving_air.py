@@ -139,7 +139,12 @@ def test_physical_inertia_is_a_rigid_bodys_and_the_stated_geometrys():
     assert abs(tensor[0, 2]) < 0.02 * jxx  # the product of inertia Eq 36 drops
 
 
-def test_gust_peak_and_timing_are_exact():
+@pytest.mark.parametrize("vectorised", [False, True])
+def test_gust_peak_and_timing_are_exact(vectorised, monkeypatch):
+    """Both cosines: the C library's (the suite's), and trig's (where LLVM optimises, as users run)."""
+    from wingbeat.physics import wind
+
+    monkeypatch.setattr(wind, "optimising", lambda: vectorised)
     field = wind_field(gust_peak=(1.2, -0.4, 0.2), gust_start=1.0, gust_length=0.4, duration=3.0)
     at = lambda t: np.array(wind_at(field, t, (0.0, 0.0, 0.0)), float)  # noqa: E731
     # cos at pi and pi / 2, to an ulp or two of another libm (measured exact and 1.4e-15)

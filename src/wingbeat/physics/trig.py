@@ -6,8 +6,8 @@ target seeks (paper's wings, one core), those calls took three quarters of the f
 same functions written as arithmetic (a reduction by pi/2, then a polynomial on [-pi/4, pi/4])
 compile to vector instructions: 16 -> 2-3 ns an element in float64 on the machine of docs/api.md.
 They cost compile time for every copy in a program, so :func:`wingbeat.physics.vehicle.multirate_step`
-uses them in its scanned substeps only, and only where LLVM optimises (docs/conventions.md, "Sine and
-cosine").
+uses them in its scanned substeps only (and :func:`wingbeat.physics.wind.gust` for the gust's profile),
+and only where LLVM optimises (docs/conventions.md, "Sine and cosine").
 
 - float64: fdlibm's reduction in one Cody-Waite step (pi/2 in two parts, the first with 33
   significant bits, the remainder kept as a tail) and its kernels __kernel_sin and __kernel_cos

@@ -43,7 +43,9 @@ from typing import NamedTuple
 import jax.numpy as jnp
 import numpy as np
 
+from ..compile_flags import optimising
 from ..errors import InputError
+from .trig import library_sincos, sincos
 
 
 class WindField(NamedTuple):
@@ -62,7 +64,11 @@ def gust(field: WindField, t):
     """The 1-cosine gust at time t (3,)."""
     phase = (t - field.gust_start) / jnp.where(field.gust_length > 0, field.gust_length, 1.0)
     on = (phase >= 0) & (phase <= 1) & (field.gust_length > 0)
-    return jnp.where(on, 0.5 * (1.0 - jnp.cos(2 * jnp.pi * phase)), 0.0) * field.gust_peak
+    # trig's cosine where LLVM vectorises it: a batch computes this at every body stage, for every
+    # component of the wind (XLA:CPU fuses it into each), and the C library's took a tenth of a
+    # turbulent batch's time (docs/conventions.md, "Sine and cosine")
+    cos = (sincos if optimising() else library_sincos)(2 * jnp.pi * phase)[1]
+    return jnp.where(on, 0.5 * (1.0 - cos), 0.0) * field.gust_peak
 
 
 def turbulence(field: WindField, t, position):
