@@ -157,7 +157,7 @@ def dryden_series(sigma, scale, speed: float, dt: float, n: int, rng: np.random.
 @functools.lru_cache(maxsize=64)
 def _discrete_filters(sigma: tuple, scale: tuple, speed: float, dt: float) -> tuple:
     """:func:`dryden_filters` discretised (zero-order hold), each as (b, a): kept, because a batch's
-    flights share them and scipy's conversion took three quarters of a turbulent flight's preparation
+    flights share them and scipy's conversion took most of a turbulent batch's preparation
     (256 flights: 0.29 of 0.48 s)."""
     from scipy import signal
 
