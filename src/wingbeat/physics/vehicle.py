@@ -377,12 +377,13 @@ def _stroke_shape(model: VehicleModel, sides, cmd: Command, toward):
             tuple(model.stroke_rate * (cmd.split[i] - x) for i, x in enumerate(split)))
 
 
-def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma) -> Actuators:
+def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma, decay=None) -> Actuators:
     """The joints, bias and stroke shape sigma after a step's start, from ``sides`` (the left and right
     :class:`Wing`) and ``beta`` there, the command held: the first-order lags of Fig 12 solved
-    exactly, x(sigma) = x_c + (x - x_c) exp(-rate sigma), with their rates."""
+    exactly, x(sigma) = x_c + (x - x_c) exp(-rate sigma), with their rates.  ``decay(rate)``, if given,
+    is exp(-rate sigma), computed ahead."""
     def toward(x, target, rate):
-        return target + (x - target) * jnp.exp(-rate * sigma)
+        return target + (x - target) * (jnp.exp(-rate * sigma) if decay is None else decay(rate))
 
     b = toward(beta, cmd.beta, model.beta_rate)
     shape = _stroke_shape(model, sides, cmd, toward)
@@ -481,8 +482,15 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
 
     wind_b = None if winds is None else world_to_body(b[2], winds[0])
 
-    def actuators(sigma):
-        return lagged(model, sides, s.beta, cmd, sigma)
+    # scanned: exp(-rate sigma) of each lag at every stage, computed ahead.  In the scan each was a scalar
+    # kernel of its own (XLA:CPU does not copy an exp into its consumers): 12 a substep, which took a third
+    # of the substep's time (JAX profiler, 256 flights); a table's entries fuse into the kernels that use them
+    decays = None
+
+    def actuators(sigma, j=None):
+        decay = None if decays is None or j is None else (
+            lambda rate: next(table for r, table in decays if r is rate)[j])
+        return lagged(model, sides, s.beta, cmd, sigma, decay)
 
     air_at, k1_body = None, None  # air_at(sigma): the body's motion through the air sigma after t
     if model.span is not None:
@@ -504,7 +512,7 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
 
     def stage(j):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
         sigma = j * 0.5 * hw
-        act = actuators(sigma)
+        act = actuators(sigma, j)
         stroke = None if strokes is None else jax.tree_util.tree_map(lambda a: a[j], strokes)
         return act, wing_kinematics(model, t + sigma, act, None if air_at is None else air_at(sigma), paired, stroke, sincos)
 
@@ -526,6 +534,9 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         # stage needs the wrench at the pitch of the middle: the outer scan keeps that pitch.  The
         # stroke and its sine and cosine at every stage are computed ahead, once (in the scan, each
         # blade element's air would compute them again)
+        sigmas = jnp.arange(2 * substeps + 1) * 0.5 * hw
+        decays = [(rate, jnp.exp(-rate * sigmas)) for rate in (model.k_rate, model.psi0_rate, model.beta_rate,
+                                                               model.stroke_rate)]
         strokes = jax.vmap(lambda j: stroke_kinematics(model, t + j * 0.5 * hw, actuators(j * 0.5 * hw), paired, sincos))(
             jnp.arange(2 * substeps + 1))
 
