@@ -520,11 +520,11 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         return pitch_and_wrench_given(model, stage_[1], y, stage_[0], paired, sincos)
 
     def wing_step(pitch, stages):
-        """One RK4 substep from ``pitch``, with the stages at its start, middle and end."""
+        """One RK4 substep from ``pitch``, with the stages of k1 .. k4 (start, middle, middle, end)."""
         k1, _ = f(stages[0], pitch)
         k2, _ = f(stages[1], _axpy(0.5 * hw, k1, pitch))
-        k3, _ = f(stages[1], _axpy(0.5 * hw, k2, pitch))
-        k4, _ = f(stages[2], _axpy(hw, k3, pitch))
+        k3, _ = f(stages[2], _axpy(0.5 * hw, k2, pitch))
+        k4, _ = f(stages[3], _axpy(hw, k3, pitch))
         return _rk4_combine(pitch, k1, k2, k3, k4, hw)
 
     half = substeps // 2
@@ -541,7 +541,12 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
             jnp.arange(2 * substeps + 1))
 
         def substep(p, i):
-            return wing_step(p, [stage(2 * i + j) for j in range(3)]), None
+            # k3's stage computed again, from an index XLA cannot see is k2's: shared, the middle's blade
+            # elements' speeds (a sqrt, which XLA:CPU does not copy into consumers) were kernels of their
+            # own, 6 a substep, a third of a body-relative batch's substep loop (JAX profiler, 256 flights)
+            middle = 2 * i + 1
+            return wing_step(p, [stage(2 * i), stage(middle), stage(lax.optimization_barrier(middle)),
+                                 stage(2 * i + 2)]), None
 
         def half_steps(p, first):
             return lax.scan(substep, p, first + jnp.arange(half))[0], p
@@ -552,7 +557,7 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         stages = [stage(j) for j in range(2 * substeps + 1)]  # each computed once
         middle = None
         for i in range(substeps):
-            pitch = wing_step(pitch, stages[2 * i:2 * i + 3])
+            pitch = wing_step(pitch, [stages[2 * i], stages[2 * i + 1], stages[2 * i + 1], stages[2 * i + 2]])
             if i + 1 == half:
                 middle = pitch
     # the wrenches the body's stages need: at the start (unless k1_body has it), the middle and the end.
