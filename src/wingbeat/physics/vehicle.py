@@ -351,7 +351,7 @@ def derivative(model: VehicleModel, t, s: Flat, cmd: Command, ext_force, ext_tor
     """d/dt of the whole vehicle: actuator lags, both pitch ODEs (Eq 29) and the body (Eqs 32-33)."""
     beta_dot = model.beta_rate * (cmd.beta - s.beta)
     sides = (s.left, s.right)
-    shape = _stroke_shape(model, sides, cmd, lambda x, target, rate: x)  # now
+    shape = _stroke_shape(model, sides, cmd, lambda x, target: x)  # now
     act = Actuators((s.left.k_rot, s.right.k_rot), (s.left.psi_0, s.right.psi_0), s.beta, beta_dot, *shape)
     wind_b = body_wind(wind, t, s[:4])
     pitch, wrench = pitch_and_wrench(model, t, _pitch(s), act, air_motion(s[:4], wind_b))
@@ -366,29 +366,46 @@ def derivative(model: VehicleModel, t, s: Flat, cmd: Command, ext_force, ext_tor
 def _stroke_shape(model: VehicleModel, sides, cmd: Command, toward):
     """The stroke-shape fields of :class:`Actuators` (amplitude, split and their rates), each a pair:
     all None without a shape state, the rates None when the command holds the shape.  ``toward(x,
-    target, rate)`` is a lagged value at the instant wanted."""
+    target)`` is a value lagging at ``model.stroke_rate``, at the instant wanted."""
     if sides[0].amplitude is None:
         return (None,) * 4
     if cmd.amplitude is None:
         return tuple(w.amplitude for w in sides), tuple(w.split for w in sides), None, None
-    amp = tuple(toward(w.amplitude, cmd.amplitude[i], model.stroke_rate) for i, w in enumerate(sides))
-    split = tuple(toward(w.split, cmd.split[i], model.stroke_rate) for i, w in enumerate(sides))
+    amp = tuple(toward(w.amplitude, cmd.amplitude[i]) for i, w in enumerate(sides))
+    split = tuple(toward(w.split, cmd.split[i]) for i, w in enumerate(sides))
     return (amp, split, tuple(model.stroke_rate * (cmd.amplitude[i] - x) for i, x in enumerate(amp)),
             tuple(model.stroke_rate * (cmd.split[i] - x) for i, x in enumerate(split)))
 
 
-def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma, decay=None) -> Actuators:
+class LagDecay(NamedTuple):
+    """exp(-rate sigma) of each actuator lag of Fig 12, sigma after a step's start."""
+
+    k_rot: jnp.ndarray
+    psi_0: jnp.ndarray
+    beta: jnp.ndarray
+    stroke: jnp.ndarray
+
+
+def lag_decay(model: VehicleModel, sigma) -> LagDecay:
+    """The :class:`LagDecay` at sigma (a scalar, or an array of them)."""
+    return LagDecay(*(jnp.exp(-rate * sigma) for rate in (model.k_rate, model.psi0_rate, model.beta_rate,
+                                                          model.stroke_rate)))
+
+
+def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma, decay: LagDecay | None = None) -> Actuators:
     """The joints, bias and stroke shape sigma after a step's start, from ``sides`` (the left and right
     :class:`Wing`) and ``beta`` there, the command held: the first-order lags of Fig 12 solved
-    exactly, x(sigma) = x_c + (x - x_c) exp(-rate sigma), with their rates.  ``decay(rate)``, if given,
-    is exp(-rate sigma), computed ahead."""
-    def toward(x, target, rate):
-        return target + (x - target) * (jnp.exp(-rate * sigma) if decay is None else decay(rate))
+    exactly, x(sigma) = x_c + (x - x_c) exp(-rate sigma), with their rates.  ``decay``: the
+    :func:`lag_decay` at sigma, if computed ahead."""
+    d = lag_decay(model, sigma) if decay is None else decay
 
-    b = toward(beta, cmd.beta, model.beta_rate)
-    shape = _stroke_shape(model, sides, cmd, toward)
-    return Actuators(tuple(toward(w.k_rot, cmd.k_rot[i], model.k_rate) for i, w in enumerate(sides)),
-                     tuple(toward(w.psi_0, cmd.psi_0[i], model.psi0_rate) for i, w in enumerate(sides)),
+    def toward(x, target, factor):
+        return target + (x - target) * factor
+
+    b = toward(beta, cmd.beta, d.beta)
+    shape = _stroke_shape(model, sides, cmd, lambda x, target: toward(x, target, d.stroke))
+    return Actuators(tuple(toward(w.k_rot, cmd.k_rot[i], d.k_rot) for i, w in enumerate(sides)),
+                     tuple(toward(w.psi_0, cmd.psi_0[i], d.psi_0) for i, w in enumerate(sides)),
                      b, model.beta_rate * (cmd.beta - b), *shape)
 
 
@@ -485,11 +502,10 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     # scanned: exp(-rate sigma) of each lag at every stage, computed ahead.  In the scan each was a scalar
     # kernel of its own (XLA:CPU does not copy an exp into its consumers): 12 a substep, which took a third
     # of the substep's time (JAX profiler, 256 flights); a table's entries fuse into the kernels that use them
-    decays = None
+    decays = None  # scanned: the lag_decay at every stage
 
     def actuators(sigma, j=None):
-        decay = None if decays is None or j is None else (
-            lambda rate: next(table for r, table in decays if r is rate)[j])
+        decay = None if decays is None or j is None else LagDecay(*(table[j] for table in decays))
         return lagged(model, sides, s.beta, cmd, sigma, decay)
 
     air_at, k1_body = None, None  # air_at(sigma): the body's motion through the air sigma after t
@@ -535,8 +551,7 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
         # stroke and its sine and cosine at every stage are computed ahead, once (in the scan, each
         # blade element's air would compute them again)
         sigmas = jnp.arange(2 * substeps + 1) * 0.5 * hw
-        decays = [(rate, jnp.exp(-rate * sigmas)) for rate in (model.k_rate, model.psi0_rate, model.beta_rate,
-                                                               model.stroke_rate)]
+        decays = lag_decay(model, sigmas)
         strokes = jax.vmap(lambda j: stroke_kinematics(model, t + j * 0.5 * hw, actuators(j * 0.5 * hw), paired, sincos))(
             jnp.arange(2 * substeps + 1))
 
