@@ -386,10 +386,12 @@ class LagDecay(NamedTuple):
     stroke: jnp.ndarray
 
 
+LAG_RATES = {"k_rot": "k_rate", "psi_0": "psi0_rate", "beta": "beta_rate", "stroke": "stroke_rate"}  # VehicleModel's
+
+
 def lag_decay(model: VehicleModel, sigma) -> LagDecay:
     """The :class:`LagDecay` at sigma (a scalar, or an array of them)."""
-    return LagDecay(*(jnp.exp(-rate * sigma) for rate in (model.k_rate, model.psi0_rate, model.beta_rate,
-                                                          model.stroke_rate)))
+    return LagDecay(*(jnp.exp(-getattr(model, LAG_RATES[lag]) * sigma) for lag in LagDecay._fields))
 
 
 def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma, decay: LagDecay | None = None) -> Actuators:
@@ -397,15 +399,16 @@ def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma, decay: LagDeca
     :class:`Wing`) and ``beta`` there, the command held: the first-order lags of Fig 12 solved
     exactly, x(sigma) = x_c + (x - x_c) exp(-rate sigma), with their rates.  ``decay``: the
     :func:`lag_decay` at sigma, if computed ahead."""
-    d = lag_decay(model, sigma) if decay is None else decay
-
-    def toward(x, target, factor):
+    def toward(x, target, lag):
+        # without a decay, each use its own exp: one shared changes XLA's fusion, and under
+        # compile_flags.QUICK the split-cycle vehicle's tick maps in their last bit
+        factor = jnp.exp(-getattr(model, LAG_RATES[lag]) * sigma) if decay is None else getattr(decay, lag)
         return target + (x - target) * factor
 
-    b = toward(beta, cmd.beta, d.beta)
-    shape = _stroke_shape(model, sides, cmd, lambda x, target: toward(x, target, d.stroke))
-    return Actuators(tuple(toward(w.k_rot, cmd.k_rot[i], d.k_rot) for i, w in enumerate(sides)),
-                     tuple(toward(w.psi_0, cmd.psi_0[i], d.psi_0) for i, w in enumerate(sides)),
+    b = toward(beta, cmd.beta, "beta")
+    shape = _stroke_shape(model, sides, cmd, lambda x, target: toward(x, target, "stroke"))
+    return Actuators(tuple(toward(w.k_rot, cmd.k_rot[i], "k_rot") for i, w in enumerate(sides)),
+                     tuple(toward(w.psi_0, cmd.psi_0[i], "psi_0") for i, w in enumerate(sides)),
                      b, model.beta_rate * (cmd.beta - b), *shape)
 
 
