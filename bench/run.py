@@ -438,6 +438,7 @@ def bench_precision(n=1024, n_physical=256):
 
     print(f"precision: float64 against float32, 6 s target seeks (2 mm / 1 deg noise), {len(jax.devices())} CPU devices")
     physical, design = wingbeat.design_periodic(load_params("wingbeat-physical"))
+    paper = {}  # the paper's wings' simulated s per CPU-s (and per wall s), for the ratio to crazyflow's
     rows = (("paper's wings", load_params(), n, None), ("wingbeat-physical, periodic LQG", physical, n_physical,
                                                         design.controller))
     for label, params, count, ctrl in rows:
@@ -452,7 +453,9 @@ def bench_precision(n=1024, n_physical=256):
             print(f"  {label:32s} {count} flights, {p}  {wall:6.2f} s wall, {cpu:6.2f} s CPU -> "
                   f"{rate:7,.0f} simulated s per CPU-s{goal}")
             if label == "paper's wings":  # the same batch on one core (with two devices XLA:CPU's runtime costs more CPU)
+                paper[p] = (rate, count * 6.0 / wall)
                 rate = count * 6.0 / one_core_seconds(count, {"numerics.precision": p}, noise_pos_mm=2, noise_ang_deg=1)[1]
+                paper[p, "one core"] = rate
                 print(f"  {label:32s} {count} flights, {p}  on one core, one device      -> {rate:7,.0f} simulated s per CPU-s"
                       f"   goal {2000 if p == 'float64' else 4000:,}: {_met(rate >= (2000 if p == 'float64' else 4000))}")
         print(f"  {label:32s} float32: {out['float64'][1] / out['float32'][1]:.2f} x float64's speed; "
@@ -491,6 +494,10 @@ def bench_precision(n=1024, n_physical=256):
     cf = json.loads(done.stdout.strip().splitlines()[-1])
     print(f"  crazyflow {cf['crazyflow']} (jax {cf['jax']}, {cf['dtype']}, Euler at 500 Hz), {n} quadrotors: "
           f"{cf['steps_per_s']:,.0f} vehicle-steps/s (10 ms), {cf['sim_s_per_cpu_s']:,.0f} simulated s per CPU-s")
+    per_cpu, per_wall = cf["sim_s_per_cpu_s"], cf["steps_per_s"] * 0.01
+    print("  wingbeat (paper's wings, 1024) / crazyflow (1024): "
+          + ", ".join(f"{p} {paper[p][0] / per_cpu:.2f} x per CPU-s ({paper[p, 'one core'] / per_cpu:.2f} x on one core), "
+                      f"{paper[p][1] / per_wall:.2f} x per wall s" for p in ("float64", "float32")))
 
 
 def bench_study(tmp):
