@@ -211,11 +211,15 @@ print(cpu_seconds(lambda: S.fly(setup, one), 5) if single else 0.0, cpu_seconds(
 """
 
 
-def one_core_seconds(n: int, dotted: dict | None = None, single: bool = False, **fields) -> tuple[float, float]:
+def one_core_seconds(n: int, dotted: dict | None = None, single: bool = False, xla_flags: str = "",
+                     **fields) -> tuple[float, float]:
     """CPU seconds of one 6 s seek (if ``single``; else 0) and of ``n`` batched ones, the default preset with
     ``dotted`` overrides and the scenario ``fields``, in a process held to one core and one JAX device: a
-    measure that neither the other core's load nor XLA:CPU's spreading of kernels over both moves."""
+    measure that neither the other core's load nor XLA:CPU's spreading of kernels over both moves.
+    ``xla_flags``: its $XLA_FLAGS (none: XLA's defaults, and wingbeat's wide vectors where they apply)."""
     env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
+    if xla_flags:
+        env["XLA_FLAGS"] = xla_flags
     args = [str(n), json.dumps(dotted or {}), json.dumps(fields), "1" if single else "0"]
     done = subprocess.run([sys.executable, "-c", ONE_CORE, *args], env=env, capture_output=True, text=True, check=True)
     one, many = map(float, done.stdout.split()[-2:])
@@ -306,6 +310,33 @@ def bench_moving_air(n=256):
         base = base or (single, many)
         print(f"  {label:40s} {single * 1e3:7.1f} ms ({single / base[0] - 1:+.0%})   {n}: {many:6.2f} s "
               f"({many / base[1] - 1:+.0%})")
+
+
+def bench_vector_width(n=256, rounds=3):
+    """XLA:CPU's 256-bit vectors against the 512-bit ones that wingbeat asks for on AMD's AVX-512 CPUs
+    (compile_flags.wide_vectors), alternating, same run, one core, caches off."""
+    from wingbeat.compile_flags import full_speed_avx512
+
+    print(f"vector width: {n} batched 6 s seeks, CPU s on one core, caches off "
+          f"(this CPU {'is' if full_speed_avx512() else 'is not'} one that wingbeat gives 512-bit vectors)")
+    rows = (("paper's wings", {}, {}), ("body-relative wings", {"aero.body_relative": True}, {}),
+            ("body-relative, turbulence", {"aero.body_relative": True}, {"turbulence_m_s": 0.3}))
+    cache = os.environ.get("WINGBEAT_CACHE_DIR")
+    os.environ["WINGBEAT_CACHE_DIR"] = "off"  # JAX's cache, too: no executable of the other width reused
+    try:
+        for label, dotted, fields in rows:
+            times = {256: [], 512: []}
+            for _ in range(rounds):
+                for width in times:
+                    flags = f"--xla_cpu_prefer_vector_width={width}"
+                    times[width].append(one_core_seconds(n, dotted, xla_flags=flags, **fields)[1])
+            narrow, wide = min(times[256]), min(times[512])
+            print(f"  {label:28s} 256-bit {narrow:6.2f} s   512-bit {wide:6.2f} s   ({wide / narrow - 1:+.0%})")
+    finally:
+        if cache is None:
+            os.environ.pop("WINGBEAT_CACHE_DIR")
+        else:
+            os.environ["WINGBEAT_CACHE_DIR"] = cache
 
 
 def bench_physical(n=256):
@@ -842,6 +873,7 @@ if __name__ == "__main__":
     parser.add_argument("--physical", action="store_true", help="only the periodic design and its flights' cost")
     parser.add_argument("--precision", action="store_true", help="only float32 against float64")
     parser.add_argument("--compile", action="store_true", help="only compiling under XLA's defaults against QUICK and SUITE")
+    parser.add_argument("--vector-width", action="store_true", help="only XLA:CPU's 256-bit vectors against 512-bit")
     args = parser.parse_args()
     print(f"machine: {platform.machine()}, {os.cpu_count()} cores, {platform.python_implementation()} "
           f"{platform.python_version()}")
@@ -863,10 +895,12 @@ if __name__ == "__main__":
             bench_precision()
         elif args.compile:
             bench_compile()
+        elif args.vector_width:
+            bench_vector_width()
         else:
             bench_processes(tmp, reproduce=not args.no_reproduce)
         if not (args.processes or args.moving_air or args.waveforms or args.averaged or args.flight or args.rl
-                or args.physical or args.precision or args.compile):
+                or args.physical or args.precision or args.compile or args.vector_width):
             os.environ["WINGBEAT_CACHE_DIR"] = os.path.join(tmp, "cache")  # warm from the processes above
             bench_force_map()
             bench_flight()
@@ -877,5 +911,6 @@ if __name__ == "__main__":
             bench_physical()
             bench_precision()
             bench_compile()
+            bench_vector_width()
             bench_study(tmp)
             bench_averaged()

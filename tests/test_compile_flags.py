@@ -118,3 +118,25 @@ def test_the_compile_log_times_each_programs_tracing_lowering_and_compiling(tmp_
     subprocess.run([sys.executable, "-c", COMPILES_ONE], env={k: v for k, v in env.items() if k != "WINGBEAT_COMPILE_LOG"},
                    check=True, capture_output=True)
     assert log.read_text().splitlines() == [json.dumps(r) for r in rows]
+
+
+def test_wide_vectors_only_on_amds_avx512_never_beside_quick_nor_over_the_users_width(monkeypatch):
+    from wingbeat import compile_flags as cf
+
+    amd = "processor\t: 0\nvendor_id\t: AuthenticAMD\nflags\t\t: fpu avx2 avx512f avx512vl\n\nprocessor\t: 1\n"
+    assert cf.full_speed_avx512(amd)
+    assert not cf.full_speed_avx512(amd.replace("AuthenticAMD", "GenuineIntel"))  # several lower their clock
+    assert not cf.full_speed_avx512(amd.replace(" avx512f", ""))
+    assert not cf.full_speed_avx512("")
+    monkeypatch.setattr(cf, "_backend_started", lambda: False)  # as in a process that has not computed yet
+    monkeypatch.setattr(cf, "full_speed_avx512", lambda cpuinfo=None: True)
+    monkeypatch.setattr(cf, "_added", [])
+    devices = "--xla_force_host_platform_device_count=2"
+    monkeypatch.setenv("XLA_FLAGS", devices)
+    assert cf.wide_vectors() and os.environ["XLA_FLAGS"].split() == [devices, *cf.WIDE_VECTORS]
+    assert not cf.wide_vectors() and os.environ["XLA_FLAGS"].split() == [devices, *cf.WIDE_VECTORS]  # once
+    assert quick_compile() and os.environ["XLA_FLAGS"].split() == [devices, *QUICK]  # the report's: without them
+    assert not cf.wide_vectors() and os.environ["XLA_FLAGS"].split() == [devices, *QUICK]
+    monkeypatch.setenv("XLA_FLAGS", "--xla_cpu_prefer_vector_width=256")  # the user's width, kept by both
+    assert not cf.wide_vectors() and quick_compile()
+    assert os.environ["XLA_FLAGS"].split() == ["--xla_cpu_prefer_vector_width=256", *QUICK]

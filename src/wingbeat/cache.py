@@ -90,8 +90,10 @@ def use_compilation_cache() -> None:
     A folder the user gave JAX itself (``JAX_COMPILATION_CACHE_DIR``) is kept.  The compile log
     (:mod:`wingbeat.compile_log`) starts here too: wherever the package computes."""
     global _compile_cache_on
+    from .compile_flags import wide_vectors
     from .compile_log import start
 
+    wide_vectors()  # before JAX first computes (it reads $XLA_FLAGS then)
     start()
     root = folder()
     if _compile_cache_on or root is None or os.environ.get("JAX_COMPILATION_CACHE_DIR"):
