@@ -20,8 +20,9 @@ XLA:CPU's default is 256 bits.  Measured on a 2-core Zen 5 (bench/run.py --vecto
 alternating, caches off), 256 batched 6 s seeks: the paper's wings 0.72-0.74 -> 0.54-0.60 CPU-s,
 body-relative ones 0.98-1.05 -> 0.92-0.95; on Zen 4, 1024 seeks on two devices 1,700 -> 1,923-1,986
 simulated s per CPU-s.  Flights are the same to the bit; the periodic design's linear algebra moves in its
-last bits (its flights by 1e-15 m over 2 s).  Not for Intel's: several lower their clock for 512-bit work.  :data:`QUICK` and :data:`SUITE` go without
-(:func:`quick_compile` takes it out), so the report and the suite compile as before.
+last bits (its flights by 1e-15 m over 2 s).  Not for Intel's: several lower their clock for 512-bit work.
+:data:`QUICK` and :data:`SUITE` go without (:func:`quick_compile` takes it out), so the report and the
+suite compile as before.
 """
 
 from __future__ import annotations
