@@ -211,15 +211,14 @@ print(cpu_seconds(lambda: S.fly(setup, one), 5) if single else 0.0, cpu_seconds(
 """
 
 
-def one_core_seconds(n: int, dotted: dict | None = None, single: bool = False, xla_flags: str = "",
+def one_core_seconds(n: int, dotted: dict | None = None, single: bool = False, env: dict | None = None,
                      **fields) -> tuple[float, float]:
     """CPU seconds of one 6 s seek (if ``single``; else 0) and of ``n`` batched ones, the default preset with
     ``dotted`` overrides and the scenario ``fields``, in a process held to one core and one JAX device: a
     measure that neither the other core's load nor XLA:CPU's spreading of kernels over both moves.
-    ``xla_flags``: its $XLA_FLAGS (none: XLA's defaults, and wingbeat's wide vectors where they apply)."""
-    env = {k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}
-    if xla_flags:
-        env["XLA_FLAGS"] = xla_flags
+    Its environment is this one's without $XLA_FLAGS (XLA's defaults, and wingbeat's wide vectors where they
+    apply), updated with ``env``."""
+    env = {**{k: v for k, v in os.environ.items() if k != "XLA_FLAGS"}, **(env or {})}
     args = [str(n), json.dumps(dotted or {}), json.dumps(fields), "1" if single else "0"]
     done = subprocess.run([sys.executable, "-c", ONE_CORE, *args], env=env, capture_output=True, text=True, check=True)
     one, many = map(float, done.stdout.split()[-2:])
@@ -321,22 +320,14 @@ def bench_vector_width(n=256, rounds=3):
           f"(this CPU {'is' if full_speed_avx512() else 'is not'} one that wingbeat gives 512-bit vectors)")
     rows = (("paper's wings", {}, {}), ("body-relative wings", {"aero.body_relative": True}, {}),
             ("body-relative, turbulence", {"aero.body_relative": True}, {"turbulence_m_s": 0.3}))
-    cache = os.environ.get("WINGBEAT_CACHE_DIR")
-    os.environ["WINGBEAT_CACHE_DIR"] = "off"  # JAX's cache, too: no executable of the other width reused
-    try:
-        for label, dotted, fields in rows:
-            times = {256: [], 512: []}
-            for _ in range(rounds):
-                for width in times:
-                    flags = f"--xla_cpu_prefer_vector_width={width}"
-                    times[width].append(one_core_seconds(n, dotted, xla_flags=flags, **fields)[1])
-            narrow, wide = min(times[256]), min(times[512])
-            print(f"  {label:28s} 256-bit {narrow:6.2f} s   512-bit {wide:6.2f} s   ({wide / narrow - 1:+.0%})")
-    finally:
-        if cache is None:
-            os.environ.pop("WINGBEAT_CACHE_DIR")
-        else:
-            os.environ["WINGBEAT_CACHE_DIR"] = cache
+    for label, dotted, fields in rows:
+        times = {256: [], 512: []}
+        for _ in range(rounds):
+            for width in times:  # caches off, JAX's too: no executable of the other width reused
+                env = {"XLA_FLAGS": f"--xla_cpu_prefer_vector_width={width}", "WINGBEAT_CACHE_DIR": "off"}
+                times[width].append(one_core_seconds(n, dotted, env=env, **fields)[1])
+        narrow, wide = min(times[256]), min(times[512])
+        print(f"  {label:28s} 256-bit {narrow:6.2f} s   512-bit {wide:6.2f} s   ({wide / narrow - 1:+.0%})")
 
 
 def bench_physical(n=256):

@@ -389,9 +389,13 @@ class LagDecay(NamedTuple):
 LAG_RATES = {"k_rot": "k_rate", "psi_0": "psi0_rate", "beta": "beta_rate", "stroke": "stroke_rate"}  # VehicleModel's
 
 
+def _decay(model: VehicleModel, lag: str, sigma):
+    return jnp.exp(-getattr(model, LAG_RATES[lag]) * sigma)
+
+
 def lag_decay(model: VehicleModel, sigma) -> LagDecay:
     """The :class:`LagDecay` at sigma (a scalar, or an array of them)."""
-    return LagDecay(*(jnp.exp(-getattr(model, LAG_RATES[lag]) * sigma) for lag in LagDecay._fields))
+    return LagDecay(*(_decay(model, lag, sigma) for lag in LagDecay._fields))
 
 
 def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma, decay: LagDecay | None = None) -> Actuators:
@@ -402,8 +406,7 @@ def lagged(model: VehicleModel, sides, beta, cmd: Command, sigma, decay: LagDeca
     def toward(x, target, lag):
         # without a decay, each use its own exp: one shared changes XLA's fusion, and under
         # compile_flags.QUICK the split-cycle vehicle's tick maps in their last bit
-        factor = jnp.exp(-getattr(model, LAG_RATES[lag]) * sigma) if decay is None else getattr(decay, lag)
-        return target + (x - target) * factor
+        return target + (x - target) * (_decay(model, lag, sigma) if decay is None else getattr(decay, lag))
 
     b = toward(beta, cmd.beta, "beta")
     shape = _stroke_shape(model, sides, cmd, lambda x, target: toward(x, target, "stroke"))
