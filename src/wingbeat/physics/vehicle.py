@@ -532,10 +532,11 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
 
     strokes = None  # scanned: every stage's stroke_kinematics, computed ahead (see below)
 
-    def stage(j):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
+    def stage(j, tabled=True):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
         sigma = j * 0.5 * hw
         act = actuators(sigma, j)
-        stroke = None if strokes is None else jax.tree_util.tree_map(lambda a: a[j], strokes)
+        tabled = tabled and strokes is not None  # the stroke from the tables computed ahead, or computed here
+        stroke = jax.tree_util.tree_map(lambda a: a[j], strokes) if tabled else None
         return act, wing_kinematics(model, t + sigma, act, None if air_at is None else air_at(sigma), paired, stroke, sincos)
 
     def f(stage_, y):
@@ -583,12 +584,15 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
                 middle = pitch
     # the wrenches the body's stages need: at the start (unless k1_body has it), the middle and the end.
     # Scanned, they are computed in a map, whose results are kept, each stage in it from its index:
-    # any value computed outside and passed in would have XLA:CPU compute its inputs again for each
+    # any value computed outside and passed in would have XLA:CPU compute its inputs again for each.
+    # The map computes its stages' strokes itself: read from the tables, they kept the tables' sine and
+    # cosine of the stroke angle, which the paper's wings need only for the wrench, as kernels of their
+    # own (two a body step, each [flights, 2 substeps + 1]: 1024 seeks 2.1 -> 1.4-1.7 CPU-s, one core)
     skip = 0 if k1_body is None else 1
     points = [(j, p) for j, p in zip((0, substeps, 2 * substeps), (start_pitch, middle, pitch))][skip:]
     if scan_substeps:
         stacked = jax.tree_util.tree_map(lambda *a: jnp.stack(a), *points)
-        both = lax.map(lambda x: f(stage(x[0]), x[1])[1], stacked)
+        both = lax.map(lambda x: f(stage(x[0], tabled=False), x[1])[1], stacked)
         wrenches = [jax.tree_util.tree_map(lambda a, k=k: a[k], both) for k in range(len(points))]
         end = stage(2 * substeps)[0]
     else:
