@@ -535,8 +535,8 @@ def multirate_step(model: VehicleModel, t, s: Flat, h, substeps: int, cmd: Comma
     def stage(j, tabled=True):  # the wing stages fall on the half wing steps j hw / 2, j = 0 .. 2 substeps
         sigma = j * 0.5 * hw
         act = actuators(sigma, j)
-        tabled = tabled and strokes is not None  # the stroke from the tables computed ahead, or computed here
-        stroke = jax.tree_util.tree_map(lambda a: a[j], strokes) if tabled else None
+        # the stroke from the tables computed ahead, or (None) computed here
+        stroke = jax.tree_util.tree_map(lambda a: a[j], strokes) if tabled and strokes is not None else None
         return act, wing_kinematics(model, t + sigma, act, None if air_at is None else air_at(sigma), paired, stroke, sincos)
 
     def f(stage_, y):
